@@ -1,0 +1,1 @@
+# daemon: omninavd, omninav CLI, omninav-bench, omninav-simdrive (thin mains over the libraries).

@@ -1,0 +1,5 @@
+# drivers/camera: see architecture.md. Targets are added as the module grows.
+# The FrameSource interface is header-only so the simulator and nav can use it without V4L2.
+add_library(omninav_frame_source INTERFACE)
+target_include_directories(omninav_frame_source INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(omninav_frame_source INTERFACE omninav_base omninav_opencv_core)

@@ -1,0 +1,1 @@
+# drivers/sim: see architecture.md. Targets are added as the module grows.

@@ -1,0 +1,6 @@
+add_subdirectory(vision)
+add_subdirectory(homing)
+add_subdirectory(map)
+add_subdirectory(localization)
+add_subdirectory(obstacle)
+add_subdirectory(statemachine)

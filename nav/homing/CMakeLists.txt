@@ -1,0 +1,1 @@
+# nav/homing: see architecture.md. Targets are added as the module grows.

@@ -1,0 +1,1 @@
+# nav/localization: see architecture.md. Targets are added as the module grows.

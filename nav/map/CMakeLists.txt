@@ -1,0 +1,1 @@
+# nav/map: see architecture.md. Targets are added as the module grows.

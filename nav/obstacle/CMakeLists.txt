@@ -1,0 +1,1 @@
+# nav/obstacle: see architecture.md. Targets are added as the module grows.

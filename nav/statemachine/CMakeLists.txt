@@ -1,0 +1,1 @@
+# nav/statemachine: see architecture.md. Targets are added as the module grows.

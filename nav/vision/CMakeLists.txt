@@ -1,0 +1,1 @@
+# nav/vision: see architecture.md. Targets are added as the module grows.

@@ -1,0 +1,1 @@
+# systemd units, installed by cmake --install.
