@@ -1,1 +1,2 @@
 # daemon: omninavd, omninav CLI, omninav-bench, omninav-simdrive (thin mains over the libraries).
+add_subdirectory(bench)

@@ -5,7 +5,7 @@ top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=$1
 out=$2
 mkdir -p "$out"
-bench="$build/daemon/omninav-bench"
+bench="$build/bin/omninav-bench"
 world="$top/etc/worlds/apartment.json"
 echo "== Rendering the default world's camera views into $out/render"
 "$bench" render --world "$world" --pose 1.0,1.0,0.0 --out "$out/render"

@@ -9,4 +9,5 @@ build=${OMNINAV_BUILD_DIR:-$top/build}
 OMNINAV_WERROR=ON "$top/etc/dev/build.sh"
 "$top/etc/dev/check-format.sh"
 cd "$build"
-ctest --output-on-failure --timeout 1800 -j "$(nproc)" "$@"
+# Tests labelled hil_guest need real kernel drivers: the hil test boots a VM and runs them inside.
+ctest --output-on-failure --timeout 1800 -j "$(nproc)" -LE hil_guest "$@"

@@ -1,0 +1,13 @@
+# omninav-bench: one executable, one file per subcommand (see bench_command.h).
+add_library(omninav_bench_args args.cpp)
+target_include_directories(omninav_bench_args PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omninav_bench_args PUBLIC omninav_base)
+omninav_target_defaults(omninav_bench_args)
+
+add_executable(omninav-bench
+  main.cpp
+  bench_micro.cpp
+)
+target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchmark nlohmann_json::nlohmann_json)
+omninav_target_defaults(omninav-bench)
+install(TARGETS omninav-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
