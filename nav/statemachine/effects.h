@@ -1,0 +1,79 @@
+// Effects: what a step asks the rest of the daemon to do. A fixed-capacity list, so the step
+// never allocates; the control thread hands each effect to its owner (storage thread for
+// kStoreNode, vision thread for kLocalize, the planner for kPlanRoute, the log for everything).
+// Answers come back as Commands (kNodeStored, kRoute) or as Inputs::localization.
+//
+// Thread-safety: plain values.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <type_traits>
+
+#include "drivers/base/time.h"
+#include "nav/statemachine/inputs.h"
+#include "nav/statemachine/modes.h"
+
+namespace omninav::sm {
+
+enum class EffectKind : uint8_t {
+  kStoreNode,  // store a node at `pose` (map frame) with the current panorama; connect it to
+               // `node` (kNoNode for the first node of a graph). Answer: Command kNodeStored.
+  kLocalize,   // localize against the whole map. Answer: Inputs::localization with request_id.
+  kPlanRoute,  // Dijkstra from `node` to `other_node`. Answer: Command kRoute with request_id.
+  kLogEvent,   // something worth a log line / status event; nothing to do
+};
+
+enum class Event : uint8_t {
+  kNone,
+  kModeChanged,  // mode/phase: the new ones; reason: why
+  kPhaseChanged,
+  kCommandRejected,  // command_id, reason
+  kNodeStored,       // node
+  kNodeStoreFailed,
+  kLocalized,           // node
+  kLocalizationFailed,  // node, other_node: best two candidates
+  kLegDone,             // node reached
+  kGoalReached,         // node
+  kHomingFailed,        // node that could not be reached
+  kAlignmentTimeout,
+  kHoldChanged,  // reason: new hold reason (kNone: moving again)
+  kEffectsOverflow,
+};
+
+struct Effect {
+  EffectKind kind = EffectKind::kLogEvent;
+  Event event = Event::kNone;
+  Reason reason = Reason::kNone;
+  Mode mode = Mode::kReady;
+  Phase phase = Phase::kNone;
+  uint32_t request_id = 0;
+  uint32_t command_id = 0;
+  uint32_t node = kNoNode;
+  uint32_t other_node = kNoNode;
+  Pose2 pose;
+  Timestamp stamp{0};
+};
+
+inline constexpr int kMaxEffects = 8;
+
+struct Effects {
+  std::array<Effect, kMaxEffects> items{};
+  uint8_t count = 0;
+  bool overflowed = false;  // an effect was dropped (a bug: the capacity covers every path)
+
+  bool push(const Effect& e) {
+    if (count >= kMaxEffects) {
+      overflowed = true;
+      return false;
+    }
+    items[count++] = e;
+    return true;
+  }
+  const Effect* begin() const { return items.data(); }
+  const Effect* end() const { return items.data() + count; }
+};
+
+static_assert(std::is_trivially_copyable_v<Effects>);
+
+}  // namespace omninav::sm

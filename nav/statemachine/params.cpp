@@ -1,0 +1,81 @@
+#include "nav/statemachine/params.h"
+
+#include <cmath>
+#include <string>
+
+namespace omninav::sm {
+namespace {
+
+bool Positive(double v) {
+  return std::isfinite(v) && v > 0;
+}
+bool NonNegative(double v) {
+  return std::isfinite(v) && v >= 0;
+}
+
+}  // namespace
+
+Status Params::Validate() const {
+#define OMNI_REQUIRE(cond, field)                                                         \
+  do {                                                                                    \
+    if (!(cond)) return Status::Invalid(std::string("navigation.") + field + ": " #cond); \
+  } while (0)
+  OMNI_REQUIRE(Positive(max_speed_mps), "max_speed_mps");
+  OMNI_REQUIRE(Positive(max_turn_radps), "max_turn_radps");
+  OMNI_REQUIRE(Positive(max_accel_mps2), "max_accel_mps2");
+  OMNI_REQUIRE(Positive(max_turn_accel_radps2), "max_turn_accel_radps2");
+  OMNI_REQUIRE(Positive(max_step_dt_s), "max_step_dt_s");
+  OMNI_REQUIRE(Positive(odom_timeout_s), "odom_timeout_s");
+  OMNI_REQUIRE(Positive(motor_timeout_s), "motor_timeout_s");
+  OMNI_REQUIRE(Positive(camera_timeout_s), "camera_timeout_s");
+  OMNI_REQUIRE(Positive(obstacle_timeout_s), "obstacle_timeout_s");
+  OMNI_REQUIRE(Positive(align_tolerance_rad) && align_tolerance_rad < M_PI, "align_tolerance_rad");
+  OMNI_REQUIRE(align_hold_cycles >= 1, "align_hold_cycles");
+  OMNI_REQUIRE(Positive(align_gain_per_s), "align_gain_per_s");
+  OMNI_REQUIRE(NonNegative(align_min_turn_radps) && align_min_turn_radps <= max_turn_radps,
+               "align_min_turn_radps");
+  OMNI_REQUIRE(Positive(align_timeout_s), "align_timeout_s");
+  OMNI_REQUIRE(Positive(gp_heading_gain_per_s), "gp_heading_gain_per_s");
+  OMNI_REQUIRE(Positive(gp_distance_gain_per_s), "gp_distance_gain_per_s");
+  OMNI_REQUIRE(Positive(gp_turn_in_place_rad), "gp_turn_in_place_rad");
+  OMNI_REQUIRE(Positive(gp_arrival_bound_m), "gp_arrival_bound_m");
+  OMNI_REQUIRE(gp_switch_min_matches >= 1, "gp_switch_min_matches");
+  OMNI_REQUIRE(NonNegative(gp_switch_min_ratio) && gp_switch_min_ratio <= 1, "gp_switch_min_ratio");
+  OMNI_REQUIRE(NonNegative(gp_match_switch_max_distance_m), "gp_match_switch_max_distance_m");
+  OMNI_REQUIRE(Positive(gp_leg_timeout_s), "gp_leg_timeout_s");
+  OMNI_REQUIRE(Positive(robot_radius_m), "robot_radius_m");
+  OMNI_REQUIRE(NonNegative(corridor_margin_m), "corridor_margin_m");
+  OMNI_REQUIRE(Positive(obstacle_lookahead_m), "obstacle_lookahead_m");
+  OMNI_REQUIRE(Positive(obstacle_stop_distance_m), "obstacle_stop_distance_m");
+  OMNI_REQUIRE(obstacle_slow_distance_m > obstacle_stop_distance_m, "obstacle_slow_distance_m");
+  OMNI_REQUIRE(avoid_trigger_distance_m > obstacle_stop_distance_m &&
+                   avoid_trigger_distance_m <= obstacle_lookahead_m,
+               "avoid_trigger_distance_m");
+  OMNI_REQUIRE(Positive(contour_follow_timeout_s), "contour_follow_timeout_s");
+  OMNI_REQUIRE(Positive(contour.follow_distance_m), "contour.follow_distance_m");
+  OMNI_REQUIRE(Positive(contour.speed_mps) && contour.speed_mps <= max_speed_mps,
+               "contour.speed_mps");
+  OMNI_REQUIRE(eq4_k_alpha < 0 && std::isfinite(eq4_k_alpha), "eq4_k_alpha");
+  OMNI_REQUIRE(Positive(eq4_K_alpha_per_s), "eq4_K_alpha_per_s");
+  OMNI_REQUIRE(Positive(homing_speed_gain), "homing_speed_gain");
+  OMNI_REQUIRE(Positive(homing_max_speed_mps), "homing_max_speed_mps");
+  OMNI_REQUIRE(Positive(homing_done_enter_error), "homing_done_enter_error");
+  OMNI_REQUIRE(homing_done_exit_error > homing_done_enter_error, "homing_done_exit_error");
+  OMNI_REQUIRE(homing_done_hold_cycles >= 1, "homing_done_hold_cycles");
+  OMNI_REQUIRE(homing_min_matches >= 0, "homing_min_matches");
+  OMNI_REQUIRE(Positive(homing_fail_timeout_s), "homing_fail_timeout_s");
+  OMNI_REQUIRE(Positive(homing_timeout_s), "homing_timeout_s");
+  OMNI_REQUIRE(Positive(final_heading_tolerance_rad), "final_heading_tolerance_rad");
+  OMNI_REQUIRE(Positive(final_align_gain_per_s), "final_align_gain_per_s");
+  OMNI_REQUIRE(final_align_hold_cycles >= 1, "final_align_hold_cycles");
+  OMNI_REQUIRE(Positive(localize_timeout_s), "localize_timeout_s");
+  OMNI_REQUIRE(Positive(plan_timeout_s), "plan_timeout_s");
+  OMNI_REQUIRE(relocalize_max_attempts >= 0, "relocalize_max_attempts");
+  OMNI_REQUIRE(Positive(pan_lookahead_s), "pan_lookahead_s");
+  OMNI_REQUIRE(NonNegative(pan_max_rad) && pan_max_rad <= M_PI, "pan_max_rad");
+  OMNI_REQUIRE(Positive(drive_max_duration_s), "drive_max_duration_s");
+#undef OMNI_REQUIRE
+  return Status::Ok();
+}
+
+}  // namespace omninav::sm

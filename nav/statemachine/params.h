@@ -1,0 +1,86 @@
+// Params: every tunable of the navigation state machine, with units in the names. The daemon
+// fills it from the [navigation] section of the TOML config and calls Validate() at start-up.
+//
+// Thread-safety: plain value; read-only after start-up.
+#pragma once
+
+#include "drivers/base/status.h"
+#include "nav/obstacle/path_queries.h"
+
+namespace omninav::sm {
+
+struct Params {
+  // Motion limits, applied to every command the machine produces.
+  double max_speed_mps = 0.4;
+  double max_turn_radps = 1.0;
+  double max_accel_mps2 = 0.8;  // speed-up limit; stopping is never limited
+  double max_turn_accel_radps2 = 3.0;
+  double max_step_dt_s = 0.5;  // longer gaps between steps count as this for timers
+
+  // Freshness of the inputs (age at `now`).
+  double odom_timeout_s = 0.25;
+  double motor_timeout_s = 0.25;
+  double camera_timeout_s = 0.6;
+  double obstacle_timeout_s = 0.6;
+
+  // ALIGNMENT: turn in place to the leg's departure heading.
+  double align_tolerance_rad = 0.05;
+  int align_hold_cycles = 3;
+  double align_gain_per_s = 2.0;       // w = gain * heading error
+  double align_min_turn_radps = 0.05;  // below this the drives' dead band would stall the turn
+  double align_timeout_s = 20.0;       // then go on to GENERAL_POSITIONING anyway (logged)
+
+  // GENERAL_POSITIONING: odometry heading-to-target.
+  double gp_heading_gain_per_s = 1.5;   // w = gain * bearing to the target
+  double gp_distance_gain_per_s = 0.8;  // v <= gain * distance (slows down at the target)
+  double gp_turn_in_place_rad = 0.8;    // bearing beyond this: v = 0, turn first
+  double gp_arrival_bound_m = 0.25;     // odometry this close to the target -> homing
+  int gp_switch_min_matches = 40;       // ... or this many positive matches to the target node
+  double gp_switch_min_ratio = 0.3;     //     with at least this matching ratio
+  double gp_match_switch_max_distance_m = 1.5;  // and odometry says we are this close
+  double gp_leg_timeout_s = 180.0;              // no arrival by then: homing failure path
+
+  // Obstacles (the local grid constrains the trajectory).
+  double robot_radius_m = 0.25;
+  double corridor_margin_m = 0.05;  // corridor half width = radius + margin
+  double obstacle_lookahead_m = 1.5;
+  double obstacle_stop_distance_m = 0.35;  // centre-to-obstacle along the path: v = 0
+  double obstacle_slow_distance_m = 1.2;   // ... v scaled down linearly below this
+  double avoid_trigger_distance_m = 0.75;  // obstacle this close along the path: avoidance
+  double contour_follow_timeout_s = 6.0;   // the paper's bounded contour following
+  obstacle::ContourParams contour;
+
+  // POSE_STABILIZATION: visual homing with the paper's Eq. 4.
+  double eq4_k_alpha = -2.0;       // k_alpha < 0: v = e^{k_alpha alpha^2} |u|
+  double eq4_K_alpha_per_s = 1.2;  // w = K_alpha alpha
+  double homing_speed_gain = 0.5;  // |u| (homing vector norm) -> m/s
+  double homing_max_speed_mps = 0.2;
+  double homing_done_enter_error = 0.05;  // error below this: settled (wheels held) ...
+  double homing_done_exit_error = 0.10;   // ... until it rises above this (hysteresis)
+  int homing_done_hold_cycles = 10;       // settled this many cycles: done
+  int homing_min_matches = 20;            // fewer positive matches count as "lost"
+  double homing_fail_timeout_s = 5.0;     // lost this long (or camera stale this long): failure
+  double homing_timeout_s = 60.0;         // not converged by then: failure
+  double final_heading_tolerance_rad = 0.03;
+  double final_align_gain_per_s = 1.5;
+  int final_align_hold_cycles = 5;
+  bool stabilize_at_start = true;  // home onto the route's start node before the first edge
+
+  // LOCALIZING and planning.
+  double localize_timeout_s = 10.0;
+  double plan_timeout_s = 5.0;
+  int relocalize_max_attempts = 3;  // homing failures per goal before giving up
+
+  // Stereo head pan follows the commanded motion.
+  double pan_lookahead_s = 1.0;
+  double pan_max_rad = 1.2;
+
+  // Teleoperation.
+  double drive_max_duration_s = 30.0;
+
+  double corridor_half_width_m() const { return robot_radius_m + corridor_margin_m; }
+  // Checks ranges and orderings; the message names the offending field.
+  Status Validate() const;
+};
+
+}  // namespace omninav::sm

@@ -1,0 +1,78 @@
+// State: everything the navigation state machine remembers between steps. Owned by the control
+// thread; the daemon publishes a copy through Latest<State> for `omninav status`.
+//
+// Thread-safety: plain value (trivially copyable, fixed size, no pointers).
+#pragma once
+
+#include <cstdint>
+#include <type_traits>
+
+#include "drivers/base/time.h"
+#include "nav/statemachine/inputs.h"
+#include "nav/statemachine/modes.h"
+
+namespace omninav::sm {
+
+struct WheelCommand {
+  double v_mps = 0;
+  double w_radps = 0;
+};
+
+struct State {
+  Mode mode = Mode::kReady;
+  Phase phase = Phase::kNone;
+  Reason reason = Reason::kNone;  // latched: why the last transition happened
+  Reason hold = Reason::kNone;    // this cycle: why the wheels are held (kNone when free)
+  bool started = false;           // false before the first step
+  Timestamp last_step{0};
+  Timestamp mode_since{0};
+  Timestamp phase_since{0};
+  uint64_t steps = 0;
+  uint32_t next_request_id = 1;
+
+  // Where the robot is: map pose = Compose(map_from_odom, odometry pose).
+  uint32_t current_node = kNoNode;  // last node reached, localized at or stored
+  bool map_pose_known = false;
+  Pose2 map_from_odom;
+
+  // MAPPING
+  uint32_t previous_node = kNoNode;  // the new node connects to this one
+  uint32_t pending_store_request = 0;
+
+  // LOCALIZING
+  uint32_t pending_localize_request = 0;
+  double localize_elapsed_s = 0;
+
+  // Goal and route (NAVIGATING)
+  bool has_goal = false;
+  uint32_t goal_node = kNoNode;
+  uint32_t pending_plan_request = 0;
+  double plan_elapsed_s = 0;
+  int relocalize_attempts = 0;
+  Route route;
+  int leg_index = 0;  // -1: stabilizing on the route's start node
+
+  // Phase internals (reset on every phase change)
+  double phase_elapsed_s = 0;
+  int hold_cycles = 0;       // ALIGNMENT / final alignment: cycles within tolerance
+  bool settled = false;      // POSE_STABILIZATION hysteresis latch
+  int converged_cycles = 0;  // cycles settled
+  bool final_align = false;  // POSE_STABILIZATION's final heading alignment
+  double lost_s = 0;         // homing: too few matches or camera stale, accumulated
+  int avoid_side = 0;        // OBSTACLE_AVOIDANCE: +1 obstacle kept on the left, -1 right
+  double avoid_elapsed_s = 0;
+  int last_avoid_side = 0;
+  Timestamp last_avoid_end{0};
+
+  // Teleoperation (kDrive)
+  bool drive_active = false;
+  WheelCommand drive;
+  Timestamp drive_until{0};
+
+  WheelCommand last_command;              // for the acceleration limit
+  uint32_t vision_target_node = kNoNode;  // the node the vision thread should match against
+};
+
+static_assert(std::is_trivially_copyable_v<State>);
+
+}  // namespace omninav::sm

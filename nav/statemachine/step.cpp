@@ -1,0 +1,687 @@
+#include "nav/statemachine/step.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nav/obstacle/path_queries.h"
+#include "nav/statemachine/motion_laws.h"
+
+namespace omninav::sm {
+namespace {
+
+using obstacle::Compose;
+using obstacle::Inverse;
+using obstacle::Twist;
+using obstacle::WrapAngle;
+
+// The target of the current leg (or of the start-node stabilization when leg_index == -1).
+struct Target {
+  uint32_t node = kNoNode;
+  Pose2 pose;
+  bool has_heading = false;
+  const RouteLeg* leg = nullptr;  // nullptr for the start node
+};
+
+Target CurrentTarget(const State& s) {
+  Target t;
+  if (s.leg_index < 0) {
+    t.node = s.route.start_node;
+    t.pose = s.route.start_pose;
+    t.has_heading = s.route.start_has_heading;
+  } else if (s.leg_index < s.route.num_legs) {
+    const RouteLeg& leg = s.route.legs[static_cast<size_t>(s.leg_index)];
+    t.node = leg.to_node;
+    t.pose = leg.target;
+    t.has_heading = leg.has_target_heading;
+    t.leg = &leg;
+  }
+  return t;
+}
+
+bool Fresh(bool valid, Timestamp stamp, Timestamp now, double timeout_s) {
+  return valid && ToSeconds(now - stamp) <= timeout_s;
+}
+
+// One step's working context: the output being built and the inputs, read-only.
+class Stepper {
+ public:
+  Stepper(const State& prev, const Inputs& in, Timestamp now, const Params& p)
+      : in_(in), now_(now), p_(p) {
+    out_.state = prev;
+  }
+
+  StepOutput Run();
+
+ private:
+  State& s() { return out_.state; }
+  void Log(Event ev, Reason reason = Reason::kNone, uint32_t node = kNoNode,
+           uint32_t other = kNoNode) {
+    Effect e;
+    e.kind = EffectKind::kLogEvent;
+    e.event = ev;
+    e.reason = reason;
+    e.mode = s().mode;
+    e.phase = s().phase;
+    e.node = node;
+    e.other_node = other;
+    e.command_id = in_.command.id;
+    e.stamp = now_;
+    Push(e);
+  }
+  void Push(const Effect& e) {
+    if (!out_.effects.push(e)) {
+      // Keep the last slot telling that something was lost.
+      Effect& last = out_.effects.items[kMaxEffects - 1];
+      last = Effect{};
+      last.event = Event::kEffectsOverflow;
+      last.stamp = now_;
+    }
+  }
+  void Reject(Reason why) {
+    s().reason = why;
+    Log(Event::kCommandRejected, why);
+  }
+
+  void EnterMode(Mode m, Reason why) {
+    s().mode = m;
+    s().reason = why;
+    s().mode_since = now_;
+    s().drive_active = false;
+    if (m != Mode::kNavigating) EnterPhase(Phase::kNone);
+    if (m == Mode::kStopped || m == Mode::kFault || m == Mode::kReady) {
+      s().has_goal = false;
+      s().pending_plan_request = 0;
+      s().pending_localize_request = 0;
+    }
+  }
+  void EnterPhase(Phase ph) {
+    if (s().phase == Phase::kObstacleAvoidance && ph != Phase::kObstacleAvoidance) {
+      s().last_avoid_side = s().avoid_side;
+      s().last_avoid_end = now_;
+    }
+    s().phase = ph;
+    s().phase_since = now_;
+    s().phase_elapsed_s = 0;
+    s().hold_cycles = 0;
+    s().settled = false;
+    s().converged_cycles = 0;
+    s().final_align = false;
+    s().lost_s = 0;
+    s().avoid_elapsed_s = 0;
+  }
+
+  uint32_t NewRequest() {
+    uint32_t id = s().next_request_id++;
+    if (s().next_request_id == 0) s().next_request_id = 1;  // 0 means "no request"
+    return id;
+  }
+
+  // Sets the correction so that the robot's current map pose is (x, y, theta).
+  void Pin(double x, double y, double theta) {
+    s().map_from_odom = Compose(Pose2{x, y, theta}, Inverse(in_.odom.pose));
+    s().map_pose_known = true;
+  }
+  Pose2 Map() const { return MapPose(out_.state, in_.odom.pose); }
+
+  void HandleCommand();
+  void StartMapping(const Command& c);
+  void AddNode();
+  void StartLocalizing();
+  void StartPlanning();
+  void AcceptRoute(const Route& r);
+  void HomingFailed(uint32_t node);
+  void LegDone(const Target& t);
+
+  Twist RunMode();
+  Twist RunLocalizing();
+  Twist RunPlanning();
+  Twist RunAlignment(const Target& t);
+  Twist RunGeneralPositioning(const Target& t);
+  Twist RunObstacleAvoidance(const Target& t);
+  Twist RunPoseStabilization(const Target& t);
+  // GENERAL_POSITIONING's exits toward POSE_STABILIZATION; true if it switched.
+  bool ArrivalSwitch(const Target& t, double distance_m);
+  // Scales v by the grid's clearance along the (v, w) arc.
+  Twist ConstrainByGrid(Twist t);
+
+  void Finish(Twist cmd, const State& prev);
+
+  const Inputs& in_;
+  const Timestamp now_;
+  const Params& p_;
+  StepOutput out_;
+  double dt_ = 0;
+  bool odom_fresh_ = false;
+  bool motor_ok_ = false;
+  Reason motor_hold_ = Reason::kNone;
+  bool grid_fresh_ = false;
+};
+
+StepOutput Stepper::Run() {
+  const State prev = out_.state;
+  dt_ = s().started ? std::clamp(ToSeconds(now_ - s().last_step), 0.0, p_.max_step_dt_s) : 0.0;
+  if (!s().started) {
+    s().mode_since = now_;
+    s().phase_since = now_;
+  }
+  s().started = true;
+  s().last_step = now_;
+  ++s().steps;
+
+  odom_fresh_ = Fresh(in_.odom.valid, in_.odom.stamp, now_, p_.odom_timeout_s);
+  grid_fresh_ = Fresh(in_.obstacles.valid, in_.obstacles.stamp, now_, p_.obstacle_timeout_s);
+  const bool motor_fresh = Fresh(in_.motor.valid, in_.motor.stamp, now_, p_.motor_timeout_s);
+  motor_ok_ = motor_fresh && in_.motor.operational && !in_.motor.fault;
+  motor_hold_ = !motor_fresh             ? Reason::kMotorStatusStale
+                : in_.motor.fault        ? Reason::kMotorFault
+                : !in_.motor.operational ? Reason::kMotorNotReady
+                                         : Reason::kNone;
+
+  // A fault beats everything, then the user's stop, then the other commands.
+  if (in_.motor.valid && in_.motor.fault && s().mode != Mode::kFault) {
+    EnterMode(Mode::kFault, Reason::kMotorFault);
+  }
+  HandleCommand();
+
+  const Twist cmd = RunMode();
+  Finish(cmd, prev);
+  return out_;
+}
+
+void Stepper::HandleCommand() {
+  const Command& c = in_.command;
+  if (c.kind == CommandKind::kNone) return;
+  // Any command but the storage/planner answers ends a teleoperation drive.
+  if (c.kind != CommandKind::kNodeStored && c.kind != CommandKind::kRoute) {
+    s().drive_active = false;
+  }
+  const Mode m = s().mode;
+  const bool idle = m == Mode::kReady || m == Mode::kStopped;
+  switch (c.kind) {
+    case CommandKind::kNone:
+      return;
+    case CommandKind::kStop:
+      if (m != Mode::kFault) EnterMode(Mode::kStopped, Reason::kUserStop);
+      return;
+    case CommandKind::kResetFault:
+      if (m != Mode::kFault) return;
+      if (!in_.motor.valid || in_.motor.fault) return Reject(Reason::kMotorFault);
+      EnterMode(Mode::kReady, Reason::kNone);
+      return;
+    case CommandKind::kStartMapping:
+      if (!idle) return Reject(Reason::kCommandRejected);
+      return StartMapping(c);
+    case CommandKind::kAddNode:
+      if (m != Mode::kMapping) return Reject(Reason::kCommandRejected);
+      return AddNode();
+    case CommandKind::kNodeStored:
+      if (c.request_id == 0 || c.request_id != s().pending_store_request) return;
+      s().pending_store_request = 0;
+      if (c.ok) {
+        s().previous_node = c.node;
+        s().current_node = c.node;
+        Log(Event::kNodeStored, Reason::kNone, c.node);
+      } else {
+        s().reason = Reason::kNodeStoreFailed;
+        Log(Event::kNodeStoreFailed, Reason::kNodeStoreFailed);
+      }
+      return;
+    case CommandKind::kStopMapping:
+      if (m != Mode::kMapping) return Reject(Reason::kCommandRejected);
+      EnterMode(Mode::kReady, Reason::kNone);
+      return;
+    case CommandKind::kLocalize:
+      if (!idle) return Reject(Reason::kCommandRejected);
+      s().has_goal = false;
+      return StartLocalizing();
+    case CommandKind::kGoto:
+      if (!idle || c.node == kNoNode) return Reject(Reason::kCommandRejected);
+      s().has_goal = true;
+      s().goal_node = c.node;
+      s().relocalize_attempts = 0;
+      if (s().map_pose_known && s().current_node != kNoNode) return StartPlanning();
+      return StartLocalizing();
+    case CommandKind::kRoute:
+      if (m != Mode::kNavigating || s().phase != Phase::kPlanning || c.route.request_id == 0 ||
+          c.route.request_id != s().pending_plan_request) {
+        return Reject(Reason::kCommandRejected);  // a late or unexpected answer
+      }
+      return AcceptRoute(c.route);
+    case CommandKind::kDrive: {
+      const bool ok_mode = idle || m == Mode::kMapping;
+      const bool ok_args = std::isfinite(c.drive_v_mps) && std::isfinite(c.drive_w_radps) &&
+                           c.drive_duration_s > 0 && c.drive_duration_s <= p_.drive_max_duration_s;
+      if (!ok_mode || !ok_args) return Reject(Reason::kCommandRejected);
+      if (m == Mode::kStopped) EnterMode(Mode::kReady, Reason::kNone);
+      s().drive_active = true;
+      s().drive.v_mps = std::clamp(c.drive_v_mps, -p_.max_speed_mps, p_.max_speed_mps);
+      s().drive.w_radps = std::clamp(c.drive_w_radps, -p_.max_turn_radps, p_.max_turn_radps);
+      s().drive_until = now_ + FromSeconds(c.drive_duration_s);
+      return;
+    }
+  }
+}
+
+void Stepper::StartMapping(const Command& c) {
+  EnterMode(Mode::kMapping, Reason::kNone);
+  s().pending_store_request = 0;
+  if (c.from_existing && c.node != kNoNode) {
+    // Extend the graph from a known node the robot stands at.
+    if (!odom_fresh_) {
+      EnterMode(Mode::kReady, Reason::kOdometryStale);
+      return Reject(Reason::kOdometryStale);
+    }
+    Pin(c.node_pose.x_m, c.node_pose.y_m, c.node_pose.theta_rad);
+    s().previous_node = c.node;
+    s().current_node = c.node;
+    return;
+  }
+  if (s().map_pose_known && s().current_node != kNoNode) {
+    s().previous_node = s().current_node;  // extend from where the robot last was pinned
+    return;
+  }
+  // A new graph: its first node is here, and the map frame is this odometry frame.
+  s().previous_node = kNoNode;
+  s().map_from_odom = Pose2{};
+  s().map_pose_known = true;
+  AddNode();
+}
+
+void Stepper::AddNode() {
+  if (s().pending_store_request != 0) return Reject(Reason::kNodeStorePending);
+  if (!odom_fresh_) return Reject(Reason::kOdometryStale);
+  Effect e;
+  e.kind = EffectKind::kStoreNode;
+  e.request_id = NewRequest();
+  e.node = s().previous_node;
+  e.pose = Map();
+  e.command_id = in_.command.id;
+  e.mode = s().mode;
+  e.stamp = now_;
+  s().pending_store_request = e.request_id;
+  Push(e);
+}
+
+void Stepper::StartLocalizing() {
+  EnterMode(Mode::kLocalizing, Reason::kNone);
+  Effect e;
+  e.kind = EffectKind::kLocalize;
+  e.request_id = NewRequest();
+  e.mode = s().mode;
+  e.stamp = now_;
+  s().pending_localize_request = e.request_id;
+  s().localize_elapsed_s = 0;
+  Push(e);
+}
+
+void Stepper::StartPlanning() {
+  const bool keep_goal = s().has_goal;
+  const uint32_t goal = s().goal_node;
+  EnterMode(Mode::kNavigating, Reason::kNone);
+  EnterPhase(Phase::kPlanning);
+  s().has_goal = keep_goal;
+  s().goal_node = goal;
+  Effect e;
+  e.kind = EffectKind::kPlanRoute;
+  e.request_id = NewRequest();
+  e.node = s().current_node;
+  e.other_node = s().goal_node;
+  e.mode = s().mode;
+  e.phase = s().phase;
+  e.stamp = now_;
+  s().pending_plan_request = e.request_id;
+  s().plan_elapsed_s = 0;
+  Push(e);
+}
+
+void Stepper::AcceptRoute(const Route& r) {
+  s().pending_plan_request = 0;
+  if (!r.found || r.num_legs > kMaxRouteLegs) {
+    EnterMode(Mode::kReady, Reason::kNoRoute);
+    return;
+  }
+  s().route = r;
+  if (s().route.start_node == kNoNode) s().route.start_node = s().current_node;
+  s().leg_index = p_.stabilize_at_start ? -1 : 0;
+  if (s().leg_index == 0 && r.num_legs == 0) {
+    s().current_node = s().goal_node;
+    Log(Event::kGoalReached, Reason::kGoalReached, s().goal_node);
+    EnterMode(Mode::kReady, Reason::kGoalReached);
+    return;
+  }
+  EnterPhase(s().leg_index < 0 ? Phase::kPoseStabilization : Phase::kAlignment);
+}
+
+void Stepper::HomingFailed(uint32_t node) {
+  Log(Event::kHomingFailed, Reason::kHomingFailed, node);
+  ++s().relocalize_attempts;
+  if (s().relocalize_attempts > p_.relocalize_max_attempts) {
+    EnterMode(Mode::kReady, Reason::kRelocalizeExhausted);
+    return;
+  }
+  // Relocalize (the node we believed in may have moved or be occluded), then replan.
+  const uint32_t goal = s().goal_node;
+  StartLocalizing();
+  s().has_goal = true;
+  s().goal_node = goal;
+  s().reason = Reason::kHomingFailed;
+  s().map_pose_known = false;
+  s().current_node = kNoNode;
+}
+
+void Stepper::LegDone(const Target& t) {
+  // Homing put the robot on the node: absorb the odometry drift into the correction.
+  const double theta = t.has_heading && s().final_align ? t.pose.theta_rad : Map().theta_rad;
+  Pin(t.pose.x_m, t.pose.y_m, theta);
+  s().current_node = t.node;
+  Log(Event::kLegDone, Reason::kNone, t.node);
+  ++s().leg_index;
+  if (s().leg_index >= s().route.num_legs) {
+    Log(Event::kGoalReached, Reason::kGoalReached, t.node);
+    EnterMode(Mode::kReady, Reason::kGoalReached);
+    return;
+  }
+  EnterPhase(Phase::kAlignment);
+}
+
+Twist Stepper::RunMode() {
+  s().hold = Reason::kNone;
+  switch (s().mode) {
+    case Mode::kReady:
+    case Mode::kStopped:
+    case Mode::kMapping:
+      if (s().drive_active) {
+        if (now_ >= s().drive_until) {
+          s().drive_active = false;
+          return {};
+        }
+        return {s().drive.v_mps, s().drive.w_radps};
+      }
+      return {};
+    case Mode::kFault:
+      return {};
+    case Mode::kLocalizing:
+      return RunLocalizing();
+    case Mode::kNavigating:
+      break;
+  }
+  if (s().phase == Phase::kPlanning) return RunPlanning();
+  const Target t = CurrentTarget(s());
+  // The motion phases need fresh odometry and healthy drives; while either is missing the
+  // wheels are held and the phase's timers stand still.
+  if (!odom_fresh_) {
+    s().hold = Reason::kOdometryStale;
+    return {};
+  }
+  if (!motor_ok_) {
+    s().hold = motor_hold_;
+    return {};
+  }
+  switch (s().phase) {
+    case Phase::kAlignment:
+      return RunAlignment(t);
+    case Phase::kGeneralPositioning:
+      return RunGeneralPositioning(t);
+    case Phase::kObstacleAvoidance:
+      return RunObstacleAvoidance(t);
+    case Phase::kPoseStabilization:
+      return RunPoseStabilization(t);
+    case Phase::kNone:
+    case Phase::kPlanning:
+      break;
+  }
+  return {};
+}
+
+Twist Stepper::RunLocalizing() {
+  const LocalizationInput& r = in_.localization;
+  if (r.request_id != 0 && r.request_id == s().pending_localize_request) {
+    s().pending_localize_request = 0;
+    if (r.accepted && r.node != kNoNode) {
+      if (!odom_fresh_) {
+        // Cannot anchor the map without odometry; keep the node, not the pose.
+        s().map_pose_known = false;
+      } else {
+        const double heading = r.rotation_valid
+                                   ? WrapAngle(r.node_pose.theta_rad + double{r.rotation_rad})
+                                   : (s().map_pose_known ? Map().theta_rad : r.node_pose.theta_rad);
+        Pin(r.node_pose.x_m, r.node_pose.y_m, heading);
+      }
+      s().current_node = r.node;
+      Log(Event::kLocalized, Reason::kNone, r.node);
+      if (s().has_goal && s().map_pose_known) {
+        StartPlanning();
+      } else {
+        EnterMode(Mode::kReady, odom_fresh_ ? Reason::kNone : Reason::kOdometryStale);
+      }
+    } else {
+      Log(Event::kLocalizationFailed, Reason::kLocalizationFailed,
+          r.num_candidates > 0 ? r.candidates[0] : kNoNode,
+          r.num_candidates > 1 ? r.candidates[1] : kNoNode);
+      EnterMode(Mode::kReady, Reason::kLocalizationFailed);
+    }
+    return {};
+  }
+  s().localize_elapsed_s += dt_;
+  if (s().localize_elapsed_s > p_.localize_timeout_s) {
+    EnterMode(Mode::kReady, Reason::kLocalizationTimeout);
+  }
+  return {};
+}
+
+Twist Stepper::RunPlanning() {
+  s().plan_elapsed_s += dt_;
+  if (s().plan_elapsed_s > p_.plan_timeout_s) EnterMode(Mode::kReady, Reason::kPlanTimeout);
+  return {};
+}
+
+Twist Stepper::RunAlignment(const Target& t) {
+  const Pose2 m = Map();
+  const double heading = t.leg && t.leg->has_departure_heading
+                             ? t.leg->departure_heading_rad
+                             : std::atan2(t.pose.y_m - m.y_m, t.pose.x_m - m.x_m);
+  const double err = WrapAngle(heading - m.theta_rad);
+  s().phase_elapsed_s += dt_;
+  if (std::fabs(err) <= p_.align_tolerance_rad) {
+    if (++s().hold_cycles >= p_.align_hold_cycles) EnterPhase(Phase::kGeneralPositioning);
+    return {};
+  }
+  s().hold_cycles = 0;
+  if (s().phase_elapsed_s > p_.align_timeout_s) {
+    Log(Event::kAlignmentTimeout, Reason::kNone, t.node);
+    EnterPhase(Phase::kGeneralPositioning);
+    return {};
+  }
+  return {0, TurnCommand(err, p_.align_gain_per_s, p_.align_min_turn_radps, p_.max_turn_radps)};
+}
+
+bool Stepper::ArrivalSwitch(const Target& t, double distance_m) {
+  const VisualInput& v = in_.visual;
+  const bool seen = Fresh(v.valid, v.stamp, now_, p_.camera_timeout_s) && v.node == t.node &&
+                    v.positive_matches >= p_.gp_switch_min_matches &&
+                    double{v.match_ratio} >= p_.gp_switch_min_ratio &&
+                    distance_m <= p_.gp_match_switch_max_distance_m;
+  if (distance_m <= p_.gp_arrival_bound_m || seen) {
+    EnterPhase(Phase::kPoseStabilization);
+    return true;
+  }
+  return false;
+}
+
+Twist Stepper::ConstrainByGrid(Twist t) {
+  if (t.v_mps <= 0) return t;
+  const double d = obstacle::DistanceAlongArc(in_.obstacles, in_.odom.pose, t.v_mps, t.w_radps,
+                                              p_.corridor_half_width_m(), p_.obstacle_lookahead_m);
+  const double scale =
+      obstacle::SpeedScaleForClearance(d, p_.obstacle_stop_distance_m, p_.obstacle_slow_distance_m);
+  if (scale <= 0) s().hold = Reason::kObstacleBlocked;
+  t.v_mps *= scale;
+  return t;
+}
+
+Twist Stepper::RunGeneralPositioning(const Target& t) {
+  const Pose2 m = Map();
+  const double dx = t.pose.x_m - m.x_m, dy = t.pose.y_m - m.y_m;
+  const double dist = std::hypot(dx, dy);
+  if (ArrivalSwitch(t, dist)) return {};
+  if (!grid_fresh_) {
+    s().hold = Reason::kObstacleGridStale;  // cannot see obstacles: do not drive blind
+    return {};
+  }
+  s().phase_elapsed_s += dt_;
+  if (s().phase_elapsed_s > p_.gp_leg_timeout_s) {
+    HomingFailed(t.node);
+    return {};
+  }
+  const double bearing = WrapAngle(std::atan2(dy, dx) - m.theta_rad);
+  Twist cmd;
+  cmd.w_radps =
+      std::clamp(p_.gp_heading_gain_per_s * bearing, -p_.max_turn_radps, p_.max_turn_radps);
+  if (std::fabs(bearing) < p_.gp_turn_in_place_rad) {
+    cmd.v_mps = std::min(p_.max_speed_mps, p_.gp_distance_gain_per_s * dist) * std::cos(bearing);
+  }
+  if (cmd.v_mps > 0) {
+    const double ahead =
+        obstacle::DistanceAlongArc(in_.obstacles, in_.odom.pose, cmd.v_mps, cmd.w_radps,
+                                   p_.corridor_half_width_m(), p_.obstacle_lookahead_m);
+    // Only an obstacle nearer than the target needs going round.
+    if (ahead < p_.avoid_trigger_distance_m && ahead < dist) {
+      const bool recent = s().last_avoid_side != 0 &&
+                          ToSeconds(now_ - s().last_avoid_end) < p_.contour_follow_timeout_s;
+      const int side = recent ? s().last_avoid_side
+                              : obstacle::ChooseAvoidanceSide(in_.obstacles, in_.odom.pose, bearing,
+                                                              p_.corridor_half_width_m(),
+                                                              p_.obstacle_lookahead_m);
+      EnterPhase(Phase::kObstacleAvoidance);
+      s().avoid_side = side;
+      return RunObstacleAvoidance(t);
+    }
+  }
+  return ConstrainByGrid(cmd);
+}
+
+Twist Stepper::RunObstacleAvoidance(const Target& t) {
+  const Pose2 m = Map();
+  const double dist = std::hypot(t.pose.x_m - m.x_m, t.pose.y_m - m.y_m);
+  if (dist <= p_.gp_arrival_bound_m) {
+    EnterPhase(Phase::kPoseStabilization);
+    return {};
+  }
+  if (!grid_fresh_) {
+    s().hold = Reason::kObstacleGridStale;
+    return {};
+  }
+  s().avoid_elapsed_s += dt_;
+  if (s().avoid_elapsed_s >= p_.contour_follow_timeout_s) {
+    EnterPhase(Phase::kGeneralPositioning);  // heading to the target again
+    return {};
+  }
+  const Twist cmd =
+      obstacle::ContourFollowCommand(in_.obstacles, in_.odom.pose, s().avoid_side, p_.contour);
+  return ConstrainByGrid(cmd);
+}
+
+Twist Stepper::RunPoseStabilization(const Target& t) {
+  const VisualInput& v = in_.visual;
+  const bool fresh = Fresh(v.valid, v.stamp, now_, p_.camera_timeout_s) && v.node == t.node;
+  s().phase_elapsed_s += dt_;
+  if (s().phase_elapsed_s > p_.homing_timeout_s) {
+    HomingFailed(t.node);
+    return {};
+  }
+  if (!fresh || v.positive_matches < p_.homing_min_matches) {
+    s().hold = fresh ? Reason::kTooFewMatches : Reason::kCameraStale;
+    s().lost_s += dt_;
+    if (s().lost_s > p_.homing_fail_timeout_s) HomingFailed(t.node);
+    return {};
+  }
+  s().lost_s = 0;
+
+  if (s().final_align) {
+    const double err = v.rotation_valid ? WrapAngle(-double{v.rotation_rad})
+                                        : WrapAngle(t.pose.theta_rad - Map().theta_rad);
+    if (std::fabs(err) <= p_.final_heading_tolerance_rad) {
+      if (++s().hold_cycles >= p_.final_align_hold_cycles) LegDone(t);
+      return {};
+    }
+    s().hold_cycles = 0;
+    return {
+        0, TurnCommand(err, p_.final_align_gain_per_s, p_.align_min_turn_radps, p_.max_turn_radps)};
+  }
+
+  // Hysteresis: settle below the enter threshold, unsettle only above the exit threshold, so
+  // noise around one threshold cannot make the robot start and stop.
+  const double err = v.homing_error;
+  if (err <= p_.homing_done_enter_error) {
+    s().settled = true;
+  } else if (err > p_.homing_done_exit_error) {
+    s().settled = false;
+    s().converged_cycles = 0;
+  }
+  if (s().settled) {
+    if (++s().converged_cycles >= p_.homing_done_hold_cycles) {
+      if (t.has_heading) {
+        s().final_align = true;
+        s().hold_cycles = 0;
+      } else {
+        LegDone(t);
+      }
+    }
+    return {};
+  }
+  return Eq4Command(v.home_vx, v.home_vy, p_.eq4_k_alpha, p_.eq4_K_alpha_per_s,
+                    p_.homing_speed_gain, p_.homing_max_speed_mps, p_.max_turn_radps);
+}
+
+void Stepper::Finish(Twist cmd, const State& prev) {
+  // Fail-safe gates: never move while stopped, faulted, without odometry or healthy drives.
+  const bool moving = cmd.v_mps != 0 || cmd.w_radps != 0;
+  if (s().mode == Mode::kStopped && !s().drive_active) cmd = {};
+  if (s().mode == Mode::kFault) cmd = {};
+  if (moving && !odom_fresh_) {
+    cmd = {};
+    s().hold = Reason::kOdometryStale;
+  } else if (moving && !motor_ok_) {
+    cmd = {};
+    s().hold = motor_hold_;
+  }
+  if (!std::isfinite(cmd.v_mps) || !std::isfinite(cmd.w_radps)) cmd = {};
+  cmd.v_mps = std::clamp(cmd.v_mps, -p_.max_speed_mps, p_.max_speed_mps);
+  cmd.w_radps = std::clamp(cmd.w_radps, -p_.max_turn_radps, p_.max_turn_radps);
+
+  // Acceleration limit on speeding up only; slowing down and stopping act at once.
+  auto limit = [this](double target, double last, double rate) {
+    const bool slowing =
+        (target == 0) || (target * last > 0 && std::fabs(target) <= std::fabs(last));
+    if (slowing) return target;
+    return std::clamp(target, last - rate * dt_, last + rate * dt_);
+  };
+  out_.wheels.v_mps = limit(cmd.v_mps, s().last_command.v_mps, p_.max_accel_mps2);
+  out_.wheels.w_radps = limit(cmd.w_radps, s().last_command.w_radps, p_.max_turn_accel_radps2);
+  s().last_command = out_.wheels;
+  out_.pan_target_rad =
+      obstacle::DesiredPanRad(cmd.v_mps, cmd.w_radps, p_.pan_lookahead_s, p_.pan_max_rad);
+
+  const bool targeting =
+      s().mode == Mode::kNavigating && s().phase != Phase::kPlanning && s().phase != Phase::kNone;
+  s().vision_target_node = targeting ? CurrentTarget(s()).node : kNoNode;
+
+  if (s().mode != prev.mode) {
+    Log(Event::kModeChanged, s().reason);
+  } else if (s().phase != prev.phase) {
+    Log(Event::kPhaseChanged, s().reason);
+  }
+  if (s().hold != prev.hold) Log(Event::kHoldChanged, s().hold);
+}
+
+}  // namespace
+
+Pose2 MapPose(const State& state, const Pose2& odom_pose) {
+  return Compose(state.map_from_odom, odom_pose);
+}
+
+StepOutput Step(const State& state, const Inputs& inputs, Timestamp now, const Params& params) {
+  return Stepper(state, inputs, now, params).Run();
+}
+
+}  // namespace omninav::sm

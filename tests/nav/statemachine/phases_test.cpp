@@ -1,0 +1,371 @@
+// Table-driven tests of the NAVIGATING phases: alignment tolerance, leaving general positioning
+// (odometry bound, matches), obstacle avoidance and its 6 s bound, pose stabilization's
+// hysteresis and final heading, homing failure -> relocalize and replan, stale camera/grid.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "tests/nav/statemachine/harness.h"
+
+namespace omninav::sm {
+namespace {
+
+using testing::Harness;
+
+TEST(PhasesTest, AlignmentTurnsTowardTheTargetUntilWithinTolerance) {
+  Harness h;
+  h.ToAlignment();  // facing +1 rad, target straight along +x
+  h.Steps(10);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_LT(h.out.wheels.w_radps, 0);  // turn right, toward the target
+  EXPECT_EQ(h.s.phase, Phase::kAlignment);
+  // Just outside the tolerance: still aligning.
+  h.in.odom.pose.theta_rad = h.p.align_tolerance_rad * 1.5;
+  h.Steps(10);
+  EXPECT_EQ(h.s.phase, Phase::kAlignment);
+  EXPECT_LT(h.out.wheels.w_radps, 0);
+  // Inside: must hold for align_hold_cycles.
+  h.in.odom.pose.theta_rad = h.p.align_tolerance_rad * 0.5;
+  for (int i = 0; i < h.p.align_hold_cycles - 1; ++i) {
+    h.Step();
+    EXPECT_EQ(h.s.phase, Phase::kAlignment);
+  }
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+}
+
+TEST(PhasesTest, AlignmentUsesTheStoredDepartureHeading) {
+  Harness h;
+  h.p.stabilize_at_start = false;
+  h.ToPlanning();
+  Route r = h.OneLegRoute(Pose2{2, 0, 0});
+  r.legs[0].has_departure_heading = true;
+  r.legs[0].departure_heading_rad = M_PI / 2;  // e.g. leaving through a door first
+  h.SendRoute(r);
+  h.Steps(5);
+  EXPECT_GT(h.out.wheels.w_radps, 0);
+  h.in.odom.pose.theta_rad = M_PI / 2;
+  h.Steps(h.p.align_hold_cycles);
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+}
+
+TEST(PhasesTest, AlignmentTimeoutGoesOn) {
+  Harness h;
+  h.ToAlignment();
+  h.Steps(static_cast<int>(h.p.align_timeout_s / Harness::kDt) + 2);
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_NE(h.LastEvent(Event::kAlignmentTimeout), nullptr);
+}
+
+TEST(PhasesTest, GeneralPositioningHeadsToTarget) {
+  Harness h;
+  h.ToGeneralPositioning();
+  h.in.odom.pose = Pose2{0, 0.3, 0};  // target (2, 0) is to the right
+  h.Steps(40);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+  EXPECT_LT(h.out.wheels.w_radps, 0);
+  EXPECT_LE(h.out.wheels.v_mps, h.p.max_speed_mps);
+  h.in.odom.pose = Pose2{0, 0, M_PI};  // target behind: turn in place first
+  h.Step();
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_NE(h.out.wheels.w_radps, 0);
+}
+
+TEST(PhasesTest, LeavingGeneralPositioning) {
+  struct Case {
+    const char* name;
+    Pose2 odom;
+    uint32_t node;
+    int matches;
+    float ratio;
+    bool switches;
+  };
+  const double b = Params{}.gp_arrival_bound_m;
+  const double far = Params{}.gp_match_switch_max_distance_m;
+  const std::vector<Case> cases = {
+      {"far_no_matches", {0.2, 0, 0}, 2, 0, 0, false},
+      {"odometry_within_bound", {2.0 - 0.9 * b, 0, 0}, 2, 0, 0, true},
+      {"odometry_just_outside", {2.0 - 1.2 * b, 0, 0}, 2, 0, 0, false},
+      {"matches_enough", {2.0 - 0.9 * far, 0, 0}, 2, 40, 0.5f, true},
+      {"matches_39", {2.0 - 0.9 * far, 0, 0}, 2, 39, 0.5f, false},
+      {"matches_low_ratio", {2.0 - 0.9 * far, 0, 0}, 2, 60, 0.1f, false},
+      {"matches_other_node", {2.0 - 0.9 * far, 0, 0}, 5, 80, 0.5f, false},
+      {"matches_but_odometry_far", {2.0 - 1.1 * far, 0, 0}, 2, 80, 0.5f, false},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Harness h;
+    h.ToGeneralPositioning();
+    h.in.odom.pose = c.odom;
+    h.in.visual.node = c.node;
+    h.in.visual.positive_matches = c.matches;
+    h.in.visual.match_ratio = c.ratio;
+    h.Step();
+    EXPECT_EQ(h.s.phase, c.switches ? Phase::kPoseStabilization : Phase::kGeneralPositioning);
+    EXPECT_EQ(h.s.vision_target_node, 2u);
+  }
+}
+
+TEST(PhasesTest, StaleCameraDoesNotCountAsMatches) {
+  Harness h;
+  h.ToGeneralPositioning();
+  h.freeze_visual = true;
+  h.Steps(40);  // 0.8 s: the observation is older than camera_timeout_s
+  h.in.odom.pose = Pose2{1.5, 0, 0};
+  h.SeeNode(2, 100, 0.5);
+  h.Steps(20);
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_GT(h.out.wheels.v_mps, 0);  // general positioning runs on odometry alone
+}
+
+TEST(PhasesTest, ObstacleAheadSlowsThenAvoids) {
+  Harness h;
+  h.ToGeneralPositioning();
+  h.Steps(40);
+  const double free_v = h.out.wheels.v_mps;
+  h.PutWallAhead(1.0);  // inside the slow-down distance, beyond the trigger distance
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_LT(h.out.wheels.v_mps, free_v);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+  h.ClearGrid();
+  h.PutWallAhead(0.6);
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);
+  EXPECT_NE(h.s.avoid_side, 0);
+}
+
+TEST(PhasesTest, ObstacleBeyondTheTargetIsIgnored) {
+  Harness h;
+  h.ToGeneralPositioning();
+  h.in.odom.pose = Pose2{1.5, 0, 0};  // target at 0.5 m, wall at 0.6 m
+  h.PutWallAhead(2.1);
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+}
+
+TEST(PhasesTest, ContourFollowingIsBoundedInTime) {
+  Harness h;
+  h.ToObstacleAvoidance();
+  const double timeout = h.p.contour_follow_timeout_s;
+  h.Steps(static_cast<int>(timeout / Harness::kDt) - 2);
+  EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);
+  h.ClearGrid();  // the obstacle is gone behind us
+  h.Steps(3);
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+}
+
+TEST(PhasesTest, AvoidanceTimerStopsWhileTheGridIsStale) {
+  Harness h;
+  h.ToObstacleAvoidance();
+  h.freeze_grid = true;
+  h.Steps(static_cast<int>(2 * h.p.contour_follow_timeout_s / Harness::kDt));
+  EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);
+  EXPECT_EQ(h.s.hold, Reason::kObstacleGridStale);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_EQ(h.out.wheels.w_radps, 0);
+}
+
+TEST(PhasesTest, GeneralPositioningWithStaleGridHolds) {
+  Harness h;
+  h.ToGeneralPositioning();
+  h.freeze_grid = true;
+  h.Steps(40);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_EQ(h.s.hold, Reason::kObstacleGridStale);
+  h.freeze_grid = false;
+  h.Steps(20);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+}
+
+TEST(PhasesTest, PoseStabilizationAppliesEq4) {
+  Harness h;
+  h.ToPoseStabilization();
+  h.SeeNode(2, 80, 0.5, 0.2, 0.2);  // home vector 45 deg to the left
+  h.Steps(50);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+  EXPECT_GT(h.out.wheels.w_radps, 0);
+  const double a = M_PI / 4;
+  EXPECT_NEAR(h.out.wheels.w_radps, h.p.eq4_K_alpha_per_s * a, 1e-6);
+  EXPECT_NEAR(h.out.wheels.v_mps,
+              std::exp(h.p.eq4_k_alpha * a * a) * std::hypot(0.2, 0.2) * h.p.homing_speed_gain,
+              1e-6);
+  h.SeeNode(2, 80, 0.5, -0.2, 0.0);  // home is straight behind: turn, barely move
+  h.Step();
+  EXPECT_LT(h.out.wheels.v_mps, 1e-3);
+}
+
+// The homing error sequence decides: each case lists errors (one per cycle) and whether the
+// leg ends (final alignment starts) by the end.
+TEST(PhasesTest, HomingHysteresis) {
+  const Params p;
+  const double in = p.homing_done_enter_error * 0.5;
+  const double band = 0.5 * (p.homing_done_enter_error + p.homing_done_exit_error);
+  const double out = p.homing_done_exit_error * 1.5;
+  const int n = p.homing_done_hold_cycles;
+  struct Case {
+    const char* name;
+    std::vector<double> errors;
+    bool done;
+  };
+  auto repeat = [](std::vector<double> v, double e, int k) {
+    for (int i = 0; i < k; ++i) v.push_back(e);
+    return v;
+  };
+  const std::vector<Case> cases = {
+      {"below_for_n", repeat({}, in, n), true},
+      {"below_for_n_minus_1", repeat({}, in, n - 1), false},
+      {"band_only_never_settles", repeat({}, band, 3 * n), false},
+      {"noise_in_band_keeps_settled", repeat(repeat({in}, band, n), band, 0), true},
+      {"exit_resets", repeat(repeat(repeat({}, in, n - 1), out, 1), in, n - 1), false},
+      {"exit_then_recover", repeat(repeat(repeat({}, in, n - 1), out, 1), in, n), true},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Harness h;
+    h.ToPoseStabilization();
+    bool moved_while_settled = false;
+    for (double e : c.errors) {
+      h.SeeNode(2, 80, e, 0.1, 0.0);
+      h.Step();
+      if (h.s.settled && h.out.wheels.v_mps != 0) moved_while_settled = true;
+    }
+    EXPECT_EQ(h.s.final_align, c.done);
+    EXPECT_FALSE(moved_while_settled);  // settled means wheels held: no start-stop dither
+  }
+}
+
+TEST(PhasesTest, FinalHeadingAlignmentThenGoalReached) {
+  Harness h;
+  h.ToPoseStabilization();
+  h.SeeNode(2, 80, 0.0);
+  h.Steps(h.p.homing_done_hold_cycles);
+  ASSERT_TRUE(h.s.final_align);
+  h.in.visual.rotation_valid = true;
+  h.in.visual.rotation_rad = 0.3f;  // robot is 0.3 rad left of the stored heading
+  h.Steps(20);
+  EXPECT_LT(h.out.wheels.w_radps, 0);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  h.in.visual.rotation_rad = 0.01f;
+  h.Steps(h.p.final_align_hold_cycles);
+  EXPECT_EQ(h.s.mode, Mode::kReady);
+  EXPECT_EQ(h.s.reason, Reason::kGoalReached);
+  EXPECT_EQ(h.s.current_node, 2u);
+  EXPECT_NE(h.LastEvent(Event::kGoalReached), nullptr);
+  // Arrival pins the map pose to the node: odometry drift is absorbed.
+  const Pose2 m = MapPose(h.s, h.in.odom.pose);
+  EXPECT_NEAR(m.x_m, 2.0, 1e-9);
+  EXPECT_NEAR(m.y_m, 0.0, 1e-9);
+  EXPECT_NEAR(m.theta_rad, 0.0, 1e-9);
+}
+
+TEST(PhasesTest, TwoLegsRunInSequence) {
+  Harness h;
+  h.p.stabilize_at_start = false;
+  h.ToPlanning(3);
+  Route r = h.OneLegRoute(Pose2{2, 0, 0});
+  r.num_legs = 2;
+  r.legs[0].has_target_heading = false;
+  r.legs[1].to_node = 3;
+  r.legs[1].target = Pose2{2, 2, M_PI / 2};
+  h.SendRoute(r);
+  h.Steps(h.p.align_hold_cycles);
+  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  h.in.odom.pose = Pose2{2.0, 0.0, 0.0};
+  h.SeeNode(2, 80, 0.0);
+  h.Steps(1 + h.p.homing_done_hold_cycles);
+  EXPECT_EQ(h.s.leg_index, 1);  // no stored heading on leg 0: no final alignment
+  EXPECT_EQ(h.s.phase, Phase::kAlignment);
+  EXPECT_EQ(h.s.vision_target_node, 3u);
+  h.Steps(5);
+  EXPECT_GT(h.out.wheels.w_radps, 0);  // node 3 is to the left
+}
+
+TEST(PhasesTest, HomingFailureRelocalizesAndReplans) {
+  Harness h;
+  h.ToPoseStabilization();
+  h.ClearEffects();
+  h.SeeNode(2, 5, 0.5, 0.1, 0.0);  // too few matches: the place changed
+  const int n = static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt);
+  h.Steps(n - 5);
+  EXPECT_EQ(h.s.phase, Phase::kPoseStabilization);
+  EXPECT_EQ(h.s.hold, Reason::kTooFewMatches);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  h.Steps(10);
+  EXPECT_EQ(h.s.mode, Mode::kLocalizing);
+  EXPECT_EQ(h.s.reason, Reason::kHomingFailed);
+  ASSERT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
+  const Effect* loc = h.Last(EffectKind::kLocalize);
+  ASSERT_NE(loc, nullptr);
+  EXPECT_TRUE(h.s.has_goal);
+  h.in.localization.request_id = loc->request_id;
+  h.in.localization.accepted = true;
+  h.in.localization.node = 4;
+  h.in.localization.node_pose = Pose2{1.5, 0.5, 0};
+  h.Step();
+  EXPECT_EQ(h.s.mode, Mode::kNavigating);
+  EXPECT_EQ(h.s.phase, Phase::kPlanning);
+  const Effect* plan = h.Last(EffectKind::kPlanRoute);
+  ASSERT_NE(plan, nullptr);
+  EXPECT_EQ(plan->node, 4u);        // from where we really are
+  EXPECT_EQ(plan->other_node, 2u);  // to the same goal
+}
+
+TEST(PhasesTest, RelocalizationAttemptsAreBounded) {
+  Harness h;
+  h.p.relocalize_max_attempts = 1;
+  h.ToPoseStabilization();
+  h.p.stabilize_at_start = true;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    h.SeeNode(2, 0, 0.5);
+    h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+    if (attempt == 1) break;
+    ASSERT_EQ(h.s.mode, Mode::kLocalizing);
+    h.in.localization.request_id = h.LastId(EffectKind::kLocalize);
+    h.in.localization.accepted = true;
+    h.in.localization.node = 1;
+    h.Step();
+    h.SendRoute(h.OneLegRoute(Pose2{2, 0, 0}));
+    ASSERT_EQ(h.s.phase, Phase::kPoseStabilization);  // on the start node first
+  }
+  EXPECT_EQ(h.s.mode, Mode::kReady);
+  EXPECT_EQ(h.s.reason, Reason::kRelocalizeExhausted);
+}
+
+TEST(PhasesTest, ShortCameraDropoutIsSurvived) {
+  Harness h;
+  h.ToPoseStabilization();
+  h.SeeNode(2, 80, 0.5, 0.1, 0.0);
+  h.Steps(20);
+  ASSERT_GT(h.out.wheels.v_mps, 0);
+  h.freeze_visual = true;  // camera gone for 2 s
+  h.Steps(100);
+  EXPECT_EQ(h.s.phase, Phase::kPoseStabilization);
+  EXPECT_EQ(h.s.hold, Reason::kCameraStale);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_EQ(h.out.wheels.w_radps, 0);
+  h.freeze_visual = false;
+  h.Steps(20);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+  EXPECT_EQ(h.s.hold, Reason::kNone);
+}
+
+TEST(PhasesTest, LongCameraOutageIsAHomingFailure) {
+  Harness h;
+  h.ToPoseStabilization();
+  h.freeze_visual = true;
+  h.Steps(static_cast<int>((h.p.homing_fail_timeout_s + 1) / Harness::kDt));
+  EXPECT_EQ(h.s.mode, Mode::kLocalizing);
+}
+
+TEST(PhasesTest, PanFollowsTheCommandedMotion) {
+  Harness h;
+  h.ToAlignment();
+  h.Steps(5);  // turning right in place
+  EXPECT_LT(h.out.pan_target_rad, 0);
+  h.Send(CommandKind::kStop);
+  EXPECT_EQ(h.out.pan_target_rad, 0);
+}
+
+}  // namespace
+}  // namespace omninav::sm
