@@ -1,6 +1,7 @@
 # tests/nav
 omninav_add_test(test_statemachine LABELS unit
   SOURCES statemachine/transitions_test.cpp statemachine/phases_test.cpp
+    statemachine/closed_loop_test.cpp
   LIBS omninav_statemachine)
 omninav_add_test(test_obstacle_grid LABELS unit
   SOURCES obstacle/path_queries_test.cpp
