@@ -6,3 +6,6 @@ omninav_add_test(test_statemachine LABELS unit
 omninav_add_test(test_obstacle_grid LABELS unit
   SOURCES obstacle/path_queries_test.cpp
   LIBS omninav_obstacle_grid)
+omninav_add_test(test_stereo_obstacles LABELS unit
+  SOURCES obstacle/stereo_obstacles_test.cpp obstacle/aloe_test.cpp
+  LIBS omninav_obstacle_stereo)
