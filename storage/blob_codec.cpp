@@ -1,0 +1,116 @@
+#include "storage/blob_codec.h"
+
+#include <bit>
+#include <cstring>
+
+namespace omninav::storage {
+
+static_assert(std::endian::native == std::endian::little,
+              "map blobs are little-endian; add byte swapping before building for this host");
+static_assert(sizeof(float) == 4);
+
+namespace {
+Status SizeError(const std::string& what, size_t got, int64_t want_bytes, const std::string& why) {
+  return Status(EILSEQ, what + ": blob is " + std::to_string(got) + " bytes, expected " +
+                            std::to_string(want_bytes) + " (" + why + ")");
+}
+}  // namespace
+
+std::vector<uint8_t> EncodeKeypoints(const std::vector<Feature>& features) {
+  std::vector<uint8_t> out(features.size() * kKeypointStrideBytes);
+  uint8_t* p = out.data();
+  for (const Feature& f : features) {
+    const float v[7] = {f.x_px,  f.y_px,     f.bearing_rad, f.elevation_rad,
+                        f.scale, f.response, f.angle_deg};
+    const int32_t octave = f.octave;
+    std::memcpy(p, v, sizeof v);
+    std::memcpy(p + sizeof v, &octave, sizeof octave);
+    p += kKeypointStrideBytes;
+  }
+  return out;
+}
+
+Result<std::vector<Feature>> DecodeKeypoints(std::span<const uint8_t> blob, int64_t count,
+                                             int64_t stride_bytes, const std::string& what) {
+  if (stride_bytes != kKeypointStrideBytes)
+    return Status(EILSEQ, what + ": keypoint stride " + std::to_string(stride_bytes) +
+                              " bytes is not the supported " +
+                              std::to_string(kKeypointStrideBytes));
+  if (count < 0 || static_cast<uint64_t>(count) * kKeypointStrideBytes != blob.size())
+    return SizeError(what + " keypoints", blob.size(), count * kKeypointStrideBytes,
+                     std::to_string(count) + " features x 32 bytes");
+  std::vector<Feature> out(static_cast<size_t>(count));
+  const uint8_t* p = blob.data();
+  for (Feature& f : out) {
+    float v[7];
+    int32_t octave;
+    std::memcpy(v, p, sizeof v);
+    std::memcpy(&octave, p + sizeof v, sizeof octave);
+    f = Feature{v[0], v[1], v[2], v[3], v[4], v[5], v[6], octave};
+    p += kKeypointStrideBytes;
+  }
+  return out;
+}
+
+Status CheckFeatureSet(const FeatureSet& fs, const std::string& what) {
+  const cv::Mat& d = fs.descriptors;
+  if (fs.features.empty() && d.empty()) return Status::Ok();
+  if (d.type() != CV_32F || d.cols != kDescriptorCols)
+    return Status::Invalid(what + ": descriptors must be N x 128 CV_32F (got " +
+                           std::to_string(d.rows) + " x " + std::to_string(d.cols) + ", type " +
+                           std::to_string(d.type()) + ")");
+  if (static_cast<size_t>(d.rows) != fs.features.size())
+    return Status::Invalid(what + ": " + std::to_string(fs.features.size()) + " features but " +
+                           std::to_string(d.rows) + " descriptor rows");
+  return Status::Ok();
+}
+
+std::span<const uint8_t> DescriptorBytes(const cv::Mat& descriptors) {
+  if (descriptors.empty()) return {};
+  // Callers pass continuous matrices (CheckFeatureSet + clone if needed in the store).
+  return {descriptors.ptr<uint8_t>(0), descriptors.total() * descriptors.elemSize()};
+}
+
+Result<cv::Mat> DecodeDescriptors(std::span<const uint8_t> blob, int64_t rows, int64_t cols,
+                                  const std::string& what) {
+  if (cols != kDescriptorCols)
+    return Status(EILSEQ, what + ": descriptor_cols is " + std::to_string(cols) + ", expected 128");
+  if (rows < 0 || static_cast<uint64_t>(rows) * cols * 4 != blob.size())
+    return SizeError(what + " descriptors", blob.size(), rows * cols * 4,
+                     std::to_string(rows) + " rows x 128 x 4 bytes");
+  cv::Mat m(static_cast<int>(rows), static_cast<int>(cols), CV_32F);
+  if (!blob.empty()) std::memcpy(m.data, blob.data(), blob.size());
+  return m;
+}
+
+std::vector<uint8_t> EncodeFloats(const std::vector<float>& v) {
+  std::vector<uint8_t> out(v.size() * 4);
+  if (!v.empty()) std::memcpy(out.data(), v.data(), out.size());
+  return out;
+}
+
+Result<std::vector<float>> DecodeFloats(std::span<const uint8_t> blob, int64_t count,
+                                        const std::string& what) {
+  if (count < 0 || static_cast<uint64_t>(count) * 4 != blob.size())
+    return SizeError(what, blob.size(), count * 4, std::to_string(count) + " x float32");
+  std::vector<float> out(static_cast<size_t>(count));
+  if (!blob.empty()) std::memcpy(out.data(), blob.data(), blob.size());
+  return out;
+}
+
+std::vector<uint8_t> EncodeU32(const std::vector<uint32_t>& v) {
+  std::vector<uint8_t> out(v.size() * 4);
+  if (!v.empty()) std::memcpy(out.data(), v.data(), out.size());
+  return out;
+}
+
+Result<std::vector<uint32_t>> DecodeU32(std::span<const uint8_t> blob, int64_t count,
+                                        const std::string& what) {
+  if (count < 0 || static_cast<uint64_t>(count) * 4 != blob.size())
+    return SizeError(what, blob.size(), count * 4, std::to_string(count) + " x uint32");
+  std::vector<uint32_t> out(static_cast<size_t>(count));
+  if (!blob.empty()) std::memcpy(out.data(), blob.data(), blob.size());
+  return out;
+}
+
+}  // namespace omninav::storage
