@@ -1,1 +1,2 @@
 # drivers/sim: see architecture.md. Targets are added as the module grows.
+add_subdirectory(drive)

@@ -1,3 +1,4 @@
 add_subdirectory(base)
 add_subdirectory(camera)
 add_subdirectory(can)
+add_subdirectory(motor)

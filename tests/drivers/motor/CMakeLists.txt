@@ -1,0 +1,9 @@
+# Test support shared by the unit tests and the HIL tests: the CiA 402 trace checker.
+add_library(omninav_cia402_trace bus_trace_check.cpp)
+target_include_directories(omninav_cia402_trace PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omninav_cia402_trace PUBLIC omninav_can omninav_cia402)
+omninav_target_defaults(omninav_cia402_trace)
+
+omninav_add_test(test_motor LABELS unit
+  SOURCES master_test.cpp bad_frames_test.cpp odometry_test.cpp canopen_frames_test.cpp
+  LIBS omninav_motor omninav_sim_drive omninav_cia402_trace)
