@@ -41,6 +41,10 @@ TEST(WorldTest, LoadsEveryShippedWorld) {
     EXPECT_TRUE(w->lights.count("night"));
     EXPECT_GT(w->Clearance({w->start.x_m, w->start.y_m}), 0.25) << name;
     for (const auto& p : w->route) EXPECT_GT(w->Clearance(p), 0.25) << name;
+    // The teaching route is drivable by a robot of radius 0.25 m with a little margin.
+    for (size_t i = 0; i + 1 < w->route.size(); ++i)
+      EXPECT_TRUE(w->SegmentClear(w->route[i], w->route[i + 1], 0.28))
+          << name << ": route leg " << i << " -> " << i + 1;
   }
   EXPECT_GE(n, 1);
 }
@@ -56,7 +60,7 @@ TEST(WorldTest, SmallWorldContents) {
   EXPECT_NE(w->walls[0].pictures[0].source.find("graf1.png"), std::string::npos);
   EXPECT_EQ(w->lights.at("night").lamps.size(), 1u);
   EXPECT_EQ(w->people.count, 2);
-  EXPECT_EQ(w->route.size(), 7u);
+  EXPECT_EQ(w->route.size(), 6u);
 }
 
 TEST(WorldTest, DefaultsAndExtensionKeys) {
