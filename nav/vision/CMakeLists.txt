@@ -1,1 +1,12 @@
-# nav/vision: see architecture.md. Targets are added as the module grows.
+# nav/vision: unwrap, SIFT features, matching and geometric rejection (see feature_set.h for the
+# contract with localization and storage).
+add_library(omninav_vision
+  panorama.cpp
+  feature_extractor.cpp
+  matcher.cpp
+  outlier_rejection.cpp
+)
+target_include_directories(omninav_vision PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omninav_vision PUBLIC omninav_base omninav_omni_calibration
+  omninav_opencv_vision)
+omninav_target_defaults(omninav_vision)

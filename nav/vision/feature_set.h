@@ -14,13 +14,13 @@
 namespace omninav {
 
 struct Feature {
-  float x_px = 0, y_px = 0;   // position in the panorama
-  float bearing_rad = 0;      // robot frame, CCW from the nose, in (-pi, pi]
-  float elevation_rad = 0;    // above the mirror's horizontal plane
-  float scale = 0;            // SIFT keypoint size (grows as the robot approaches the landmark)
+  float x_px = 0, y_px = 0;  // position in the panorama
+  float bearing_rad = 0;     // robot frame, CCW from the nose, in (-pi, pi]
+  float elevation_rad = 0;   // above the mirror's horizontal plane
+  float scale = 0;           // SIFT keypoint size (grows as the robot approaches the landmark)
   float response = 0;
-  float angle_deg = 0;        // SIFT orientation
-  int octave = 0;             // SIFT octave (for octave-jump-robust scale ratios)
+  float angle_deg = 0;  // SIFT orientation
+  int octave = 0;       // SIFT octave (for octave-jump-robust scale ratios)
 };
 
 struct FeatureSet {

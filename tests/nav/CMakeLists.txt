@@ -1,1 +1,3 @@
 # tests/nav
+add_subdirectory(vision)
+add_subdirectory(homing)

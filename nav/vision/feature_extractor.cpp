@@ -1,0 +1,105 @@
+#include "nav/vision/feature_extractor.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace omninav {
+
+Status FeatureOptions::Validate() const {
+  if (max_features < 0) return Status::Invalid("features: max_features must be >= 0");
+  if (octave_layers < 1 || octave_layers > 8)
+    return Status::Invalid("features: octave_layers must be in [1, 8]");
+  if (!(contrast_threshold > 0) || !(edge_threshold > 0) || !(sigma > 0))
+    return Status::Invalid("features: thresholds and sigma must be positive");
+  if (!(band_max_elevation_rad > band_min_elevation_rad))
+    return Status::Invalid("features: need band_min_elevation_rad < band_max_elevation_rad");
+  if (wrap_margin_px < 0) return Status::Invalid("features: wrap_margin_px must be >= 0");
+  if (!(detection_scale > 0 && detection_scale <= 1))
+    return Status::Invalid("features: detection_scale must be in (0, 1]");
+  return Status::Ok();
+}
+
+Result<FeatureExtractor> FeatureExtractor::Create(const FeatureOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  FeatureExtractor f;
+  f.options_ = options;
+  f.sift_ = cv::SIFT::create(options.max_features, options.octave_layers,
+                             options.contrast_threshold, options.edge_threshold, options.sigma);
+  if (f.sift_.empty()) return Status::Invalid("features: cv::SIFT::create failed");
+  return f;
+}
+
+Result<FeatureSet> FeatureExtractor::Extract(const cv::Mat& panorama,
+                                             const PanoramaGeometry& geometry) {
+  if (panorama.empty()) return Status::Invalid("features: empty panorama");
+  if (panorama.type() != CV_8UC1) return Status::Invalid("features: panorama must be CV_8UC1");
+  if (panorama.cols != geometry.width_px || panorama.rows != geometry.height_px)
+    return Status::Invalid("features: panorama size does not match its geometry");
+
+  FeatureSet out;
+  out.panorama_width_px = panorama.cols;
+  out.panorama_height_px = panorama.rows;
+  out.descriptors = cv::Mat(0, 128, CV_32F);
+
+  // Band rows, with a few rows of context so keypoints at the band edge get whole descriptors.
+  constexpr int kContextRows = 8;
+  const double row_top = geometry.RowForElevation(options_.band_max_elevation_rad);
+  const double row_bottom = geometry.RowForElevation(options_.band_min_elevation_rad);
+  const int y0 = std::clamp(static_cast<int>(std::floor(row_top)) - kContextRows, 0, panorama.rows);
+  const int y1 =
+      std::clamp(static_cast<int>(std::ceil(row_bottom)) + kContextRows + 1, 0, panorama.rows);
+  if (y1 - y0 < 16) return out;  // band outside this panorama: nothing to find
+
+  const int w = panorama.cols;
+  const int m = std::min(options_.wrap_margin_px, w / 2);
+  cv::Mat band = panorama.rowRange(y0, y1);
+  cv::Mat padded(band.rows, w + 2 * m, CV_8UC1);
+  band.copyTo(padded.colRange(m, m + w));
+  if (m > 0) {
+    band.colRange(w - m, w).copyTo(padded.colRange(0, m));
+    band.colRange(0, m).copyTo(padded.colRange(m + w, 2 * m + w));
+  }
+  cv::Mat input = padded;
+  const double k = options_.detection_scale;
+  if (k < 1.0) cv::resize(padded, input, cv::Size(), k, k, cv::INTER_AREA);
+
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  sift_->detectAndCompute(input, cv::noArray(), keypoints, descriptors);
+
+  out.features.reserve(keypoints.size());
+  std::vector<int> keep;
+  keep.reserve(keypoints.size());
+  for (size_t i = 0; i < keypoints.size(); ++i) {
+    const cv::KeyPoint& kp = keypoints[i];
+    const double xp = static_cast<double>(kp.pt.x) / k, yp = static_cast<double>(kp.pt.y) / k;
+    const double x = xp - m, y = yp + y0;
+    if (x < 0 || x >= w) continue;  // in the wrap padding: its twin inside is kept
+    const double elevation = geometry.ElevationForRow(y);
+    if (elevation < options_.band_min_elevation_rad || elevation > options_.band_max_elevation_rad)
+      continue;
+    const double size = static_cast<double>(kp.size) / k;
+    if (size < options_.min_size_px) continue;
+    Feature f;
+    f.x_px = static_cast<float>(x);
+    f.y_px = static_cast<float>(y);
+    f.bearing_rad = static_cast<float>(geometry.BearingForColumn(x));
+    f.elevation_rad = static_cast<float>(elevation);
+    f.scale = static_cast<float>(size);
+    f.response = kp.response;
+    f.angle_deg = kp.angle;
+    // OpenCV packs the octave into the low byte as a signed char; a downscaled input shifts it.
+    const int octave = static_cast<signed char>(kp.octave & 0xff);
+    f.octave = octave - static_cast<int>(std::lround(std::log2(k)));
+    out.features.push_back(f);
+    keep.push_back(static_cast<int>(i));
+  }
+  out.descriptors = cv::Mat(static_cast<int>(keep.size()), 128, CV_32F);
+  for (size_t r = 0; r < keep.size(); ++r)
+    descriptors.row(keep[r]).copyTo(out.descriptors.row(static_cast<int>(r)));
+  return out;
+}
+
+}  // namespace omninav

@@ -1,0 +1,6 @@
+omninav_add_test(test_vision_panorama LABELS unit
+  SOURCES panorama_test.cpp LIBS omninav_vision)
+omninav_add_test(test_vision_features LABELS unit
+  SOURCES feature_extractor_test.cpp LIBS omninav_vision)
+omninav_add_test(test_vision_matching LABELS unit
+  SOURCES matcher_test.cpp outlier_rejection_test.cpp LIBS omninav_vision)
