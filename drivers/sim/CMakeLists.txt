@@ -16,3 +16,5 @@ target_link_libraries(omninav_sim_world
   PUBLIC omninav_base omninav_opencv_core omninav_omni_calibration
   PRIVATE nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav_sim_world)
+
+add_subdirectory(drive)
