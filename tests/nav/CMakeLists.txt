@@ -1,4 +1,6 @@
 # tests/nav
+add_subdirectory(vision)
+add_subdirectory(homing)
 omninav_add_test(test_statemachine LABELS unit
   SOURCES statemachine/transitions_test.cpp statemachine/phases_test.cpp
     statemachine/closed_loop_test.cpp
