@@ -4,12 +4,24 @@ target_include_directories(omninav_bench_args PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omninav_bench_args PUBLIC omninav_base)
 omninav_target_defaults(omninav_bench_args)
 
+# The simulated robot and the teach-and-roam mission (bench roam, tests/sim, the main job).
+add_library(omninav_roam roam_robot.cpp roam_mission.cpp roam_plots.cpp roam_faults.cpp)
+target_include_directories(omninav_roam PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omninav_roam
+  PUBLIC omninav_base omninav_can omninav_motor omninav_sim_world omninav_sim_drive
+         omninav_vision omninav_homing omninav_obstacle_stereo omninav_statemachine omninav_storage
+  PRIVATE omninav_opencv_vision)
+omninav_target_defaults(omninav_roam)
+
 add_executable(omninav-bench
   main.cpp
   bench_micro.cpp
   bench_render.cpp
+  bench_roam.cpp
+  bench_faults.cpp
 )
 target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchmark nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav-bench)
 install(TARGETS omninav-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
+target_link_libraries(omninav-bench PRIVATE omninav_roam)

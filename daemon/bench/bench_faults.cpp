@@ -1,0 +1,58 @@
+// `omninav-bench faults [--world FILE] [--seed S] [--only NAME]`: runs every fault scenario of
+// roam_faults.h in the simulator and prints the README's table (simulated time).
+#include <cstdio>
+
+#include "daemon/bench/args.h"
+#include "daemon/bench/bench_command.h"
+#include "daemon/bench/roam_faults.h"
+
+namespace omninav::bench {
+namespace {
+
+std::string Seconds(double s) {
+  if (s < 0) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f s", s);
+  return b;
+}
+
+int RunFaults(const std::vector<std::string>& argv) {
+  auto args = Args::Parse(argv, {"world", "seed", "only"});
+  if (!args.ok()) {
+    std::fprintf(stderr, "faults: %s\n", args.status().message().c_str());
+    return 2;
+  }
+  const std::string world = args->str("world", "etc/worlds/small.json");
+  auto seed = args->integer("seed", 1);
+  if (!seed.ok() || *seed < 0) {
+    std::fprintf(stderr, "faults: --seed takes an integer >= 0\n");
+    return 2;
+  }
+  std::printf("| fault | wheels stopped after | recovered (goal reached) after | nodes acked / on disk "
+              "| integrity | collisions | note |\n|---|---|---|---|---|---|---|\n");
+  int bad = 0;
+  for (roam::Fault f : roam::AllFaults()) {
+    if (args->has("only") && args->str("only") != roam::FaultName(f)) continue;
+    auto r = roam::RunFault(f, world, static_cast<uint64_t>(*seed));
+    if (!r.ok()) {
+      std::printf("| %s | error: %s |||||\n", roam::FaultName(f), r.status().message().c_str());
+      ++bad;
+      continue;
+    }
+    const bool lost = r->nodes_acked != r->nodes_on_disk || !r->integrity_ok;
+    bad += lost || r->collisions > 0;
+    std::printf("| %s | %s | %s | %d / %d | %s | %d | %s |\n", r->name.c_str(),
+                Seconds(r->stop_s).c_str(), Seconds(r->recover_s).c_str(), r->nodes_acked,
+                r->nodes_on_disk, r->integrity_ok ? "ok" : "DAMAGED", r->collisions,
+                r->note.c_str());
+    std::fflush(stdout);
+  }
+  return bad == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+OMNINAV_BENCH_COMMAND(faults, "fault scenarios in the simulator: time to stop, to recover, losses",
+                      RunFaults);
+
+}  // namespace omninav::bench

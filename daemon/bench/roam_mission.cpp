@@ -1,0 +1,642 @@
+#include "daemon/bench/roam_mission.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+
+#include "nav/homing/ibvs_homing.h"
+#include "nav/homing/waypoint_score.h"
+#include "nav/vision/matcher.h"
+#include "nav/vision/outlier_rejection.h"
+
+namespace omninav::roam {
+namespace {
+
+constexpr double kCycleS = 0.02;  // control period (50 Hz)
+constexpr int kTicksPerCycle = 20;
+
+double Wrap(double a) { return obstacle::WrapAngle(a); }
+
+uint64_t SplitMix(uint64_t& s) {
+  uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// The result of matching the current panorama against one node.
+struct Observation {
+  int positive = 0;
+  double ratio = 0;  // positive / node features
+  std::optional<HomeVector> home;
+  double rotation_rad = 0;
+  std::vector<double> bearings;  // of the positive matches (current panorama)
+};
+
+Observation Observe(const FeatureSet& cur, const FeatureSet& ref) {
+  Observation o;
+  if (cur.empty() || ref.empty()) return o;
+  auto m = MatchFeatures(cur, ref);
+  if (!m.ok()) return o;
+  const RejectionResult rej = RejectOutliers(cur, ref, *m);
+  o.positive = static_cast<int>(rej.inliers.size());
+  o.ratio = MatchingRatio(rej.inliers.size(), ref.size());
+  o.rotation_rad = rej.rotation_rad;
+  if (rej.inliers.empty()) return o;
+  for (const FeatureMatch& fm : rej.inliers)
+    o.bearings.push_back(cur.features[static_cast<size_t>(fm.current)].bearing_rad);
+  const std::vector<Correspondence> pairs = MakeCorrespondences(cur, ref, rej.inliers);
+  auto h = IbvsHoming(pairs, IbvsOptions{}, rej.rotation_rad);
+  if (h.ok()) o.home = *h;
+  return o;
+}
+
+sm::Params MissionParams() {
+  sm::Params p;
+  // homing_error is the IBVS displacement estimate (m, at the assumed 2 m range), see Vision().
+  p.homing_done_enter_error = 0.02;
+  p.homing_done_exit_error = 0.05;
+  p.homing_speed_gain = 0.6;
+  p.homing_max_speed_mps = 0.15;
+  p.homing_min_matches = 20;
+  p.final_heading_tolerance_rad = 0.02;
+  return p;
+}
+
+}  // namespace
+
+RoamMission::RoamMission(std::unique_ptr<RoamRobot> robot, const MissionOptions& options)
+    : robot_(std::move(robot)), opt_(options), params_(MissionParams()) {
+  rng_state_ = options.seed * 0x2545F4914F6CDD1Dull + 17;
+}
+
+RoamMission::~RoamMission() {
+  store_.reset();
+  if (own_db_) {
+    std::error_code ec;
+    for (const char* suffix : {"", "-wal", "-shm"})
+      std::filesystem::remove(db_path_ + suffix, ec);
+  }
+}
+
+Result<std::unique_ptr<RoamMission>> RoamMission::Create(std::unique_ptr<RoamRobot> robot,
+                                                         const MissionOptions& options) {
+  if (options.targets < 0) return Status::Invalid("roam: --targets must be >= 0");
+  std::unique_ptr<RoamMission> m(new RoamMission(std::move(robot), options));
+  if (Status s = m->params_.Validate(); !s.ok()) return s;
+  m->db_path_ = options.db_path;
+  if (m->db_path_.empty()) {
+    m->db_path_ = (std::filesystem::temp_directory_path() /
+                   ("omninav-roam-" + std::to_string(getpid()) + "-" +
+                    std::to_string(reinterpret_cast<uintptr_t>(m.get())) + ".db"))
+                      .string();
+    m->own_db_ = true;
+  }
+  storage::MapStoreOptions so;
+  so.create_if_missing = true;
+  auto store = storage::MapStore::Open(m->db_path_, so);
+  if (!store.ok()) return store.status();
+  m->store_.emplace(std::move(*store));
+  m->in_.visual.node = sm::kNoNode;
+  return m;
+}
+
+const TaughtNode* RoamMission::node(uint32_t id) const {
+  for (const TaughtNode& n : nodes_)
+    if (n.id == id) return &n;
+  return nullptr;
+}
+
+void RoamMission::Send(const sm::Command& c) {
+  pending_.push_back(c);
+  pending_.back().id = next_command_id_++;
+}
+
+void RoamMission::UpdateLight() {
+  std::string want = "day";
+  if (opt_.lighting == Lighting::kNight) {
+    want = "night";
+  } else if (opt_.lighting == Lighting::kCycle && current_target_ >= 0) {
+    const long k = static_cast<long>(std::floor(robot_->sim_seconds() / opt_.light_period_s));
+    want = (k % 2 == 1) ? "night" : "day";
+  }
+  if (robot_->world().lights.count(want) == 0) want = "day";
+  robot_->set_light(want);
+}
+
+void RoamMission::RecordPhase() {
+  std::string p = sm::ModeName(state_.mode);
+  if (state_.mode == sm::Mode::kNavigating) p += std::string("/") + sm::PhaseName(state_.phase);
+  if (phases_.empty() || phases_.back().phase != p) phases_.push_back({robot_->sim_seconds(), p});
+}
+
+void RoamMission::Vision() {
+  const uint32_t target = state_.vision_target_node;
+  const TaughtNode* n = target == sm::kNoNode ? nullptr : node(target);
+  const bool scoring = score_pending_ >= 0;
+  if (n == nullptr && !scoring) return;
+  auto cur = robot_->CaptureFeatures();
+  if (!cur.ok()) return;  // a failed frame: the observation goes stale, the machine holds
+  if (scoring) {
+    const sm::Pose2 od{robot_->odometry().x_m, robot_->odometry().y_m, 0};
+    if (std::hypot(od.x_m - score_from_.x_m, od.y_m - score_from_.y_m) >= 0.3) {
+      TaughtNode& sn = nodes_[static_cast<size_t>(score_pending_)];
+      const Observation o = Observe(*cur, sn.features);
+      const WaypointScore ws = ScoreWaypoint(o.bearings);
+      sn.score = ws.entropy;
+      sn.score_ok = ws.acceptable;
+      sn.scored = true;
+      sn.score_matches = o.positive;
+      (void)store_->UpdateNodeScore(sn.id, ws.entropy,
+                                    std::vector<float>(ws.histogram.begin(), ws.histogram.end()));
+      if (log) {
+        char line[256];
+        std::snprintf(line, sizeof line, "  node %-8s score %.2f (threshold %.2f, %d matches)%s",
+                      sn.name.c_str(), ws.entropy, ws.threshold, o.positive,
+                      ws.acceptable ? "" : "  POOR WAYPOINT: features from too few directions");
+        log(line);
+      }
+      score_pending_ = -1;
+    }
+  }
+  if (n == nullptr) return;
+  const Observation o = Observe(*cur, n->features);
+  sm::VisualInput& v = in_.visual;
+  v = sm::VisualInput{};
+  v.valid = true;
+  v.node = target;
+  v.positive_matches = o.positive;
+  v.match_ratio = static_cast<float>(o.ratio);
+  v.stamp = robot_->now();
+  if (o.home) {
+    v.home_vx = static_cast<float>(o.home->vx);
+    v.home_vy = static_cast<float>(o.home->vy);
+    v.rotation_rad = static_cast<float>(o.home->rotation_rad.value_or(o.rotation_rad));
+    v.rotation_valid = true;
+    v.homing_error = static_cast<float>(o.home->norm());
+  } else {
+    v.positive_matches = 0;
+    v.homing_error = 1.0f;
+  }
+}
+
+sm::LocalizationInput RoamMission::Localize(uint32_t request_id) {
+  sm::LocalizationInput li;
+  li.request_id = request_id;
+  auto cur = robot_->CaptureFeatures();
+  if (!cur.ok()) return li;
+  struct Cand {
+    double ratio;
+    size_t i;
+    double rot;
+  };
+  std::vector<Cand> c;
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    const Observation o = Observe(*cur, nodes_[i].features);
+    c.push_back({o.positive >= 20 ? o.ratio : 0.0, i, o.rotation_rad});
+  }
+  std::sort(c.begin(), c.end(), [](const Cand& a, const Cand& b) { return a.ratio > b.ratio; });
+  if (c.empty() || c[0].ratio <= 0) return li;
+  const double second = c.size() > 1 ? c[1].ratio : 0.0;
+  li.ratio = static_cast<float>(second / c[0].ratio);
+  li.accepted = li.ratio <= 0.7f;
+  const TaughtNode& best = nodes_[c[0].i];
+  li.node = best.id;
+  li.node_pose = best.map_pose;
+  li.rotation_rad = static_cast<float>(c[0].rot);
+  li.rotation_valid = true;
+  for (size_t k = 0; k < c.size() && k < sm::kMaxCandidates; ++k) {
+    li.candidates[k] = nodes_[c[k].i].id;
+    li.num_candidates = static_cast<uint8_t>(k + 1);
+  }
+  return li;
+}
+
+sm::Route RoamMission::Plan(uint32_t request_id, uint32_t from, uint32_t to) const {
+  sm::Route r;
+  r.request_id = request_id;
+  const size_t n = nodes_.size();
+  auto index = [&](uint32_t id) -> int {
+    for (size_t i = 0; i < n; ++i)
+      if (nodes_[i].id == id) return static_cast<int>(i);
+    return -1;
+  };
+  const int s = index(from), g = index(to);
+  if (s < 0 || g < 0) return r;
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<int> prev(n, -1);
+  std::vector<bool> done(n, false);
+  dist[static_cast<size_t>(s)] = 0;
+  for (size_t it = 0; it < n; ++it) {
+    int u = -1;
+    for (size_t i = 0; i < n; ++i)
+      if (!done[i] && (u < 0 || dist[i] < dist[static_cast<size_t>(u)])) u = static_cast<int>(i);
+    if (u < 0 || !std::isfinite(dist[static_cast<size_t>(u)])) break;
+    done[static_cast<size_t>(u)] = true;
+    for (const auto& [a, b] : edges_) {
+      const int ia = index(a), ib = index(b);
+      int v = -1;
+      if (ia == u) v = ib;
+      if (ib == u) v = ia;
+      if (v < 0) continue;
+      const auto& pu = nodes_[static_cast<size_t>(u)].map_pose;
+      const auto& pv = nodes_[static_cast<size_t>(v)].map_pose;
+      const double d = dist[static_cast<size_t>(u)] + std::hypot(pu.x_m - pv.x_m, pu.y_m - pv.y_m);
+      if (d < dist[static_cast<size_t>(v)]) {
+        dist[static_cast<size_t>(v)] = d;
+        prev[static_cast<size_t>(v)] = u;
+      }
+    }
+  }
+  if (!std::isfinite(dist[static_cast<size_t>(g)])) return r;
+  std::vector<int> path;
+  for (int v = g; v >= 0; v = prev[static_cast<size_t>(v)]) path.push_back(v);
+  std::reverse(path.begin(), path.end());
+  if (path.size() - 1 > static_cast<size_t>(sm::kMaxRouteLegs)) return r;
+  r.found = true;
+  r.start_node = from;
+  r.start_pose = nodes_[static_cast<size_t>(s)].map_pose;
+  r.start_has_heading = false;
+  for (size_t k = 1; k < path.size(); ++k) {
+    sm::RouteLeg& leg = r.legs[r.num_legs++];
+    const TaughtNode& tn = nodes_[static_cast<size_t>(path[k])];
+    leg.to_node = tn.id;
+    leg.target = tn.map_pose;
+    leg.has_target_heading = (k + 1 == path.size());
+  }
+  return r;
+}
+
+void RoamMission::StoreNode(const sm::Effect& e) {
+  sm::Command reply;
+  reply.kind = sm::CommandKind::kNodeStored;
+  reply.request_id = e.request_id;
+  cv::Mat pano;
+  auto features = robot_->CaptureFeatures(&pano);
+  if (features.ok()) {
+    storage::NodeRecord rec;
+    rec.pose = {e.pose.x_m, e.pose.y_m, e.pose.theta_rad};
+    rec.features = *features;
+    rec.capture.lighting = robot_->light();
+    rec.capture.mean_intensity = cv::mean(pano)[0];
+    std::vector<storage::EdgeRecord> edges;
+    if (e.node != sm::kNoNode) {
+      storage::EdgeRecord er;
+      er.from_node = e.node;
+      er.to_node = storage::kNewNodeId;
+      edges.push_back(er);
+    }
+    auto id = store_->AddNode(rec, edges);
+    if (id.ok()) {
+      TaughtNode tn;
+      tn.id = static_cast<uint32_t>(*id);
+      tn.name = "node-" + std::to_string(*id);
+      tn.map_pose = e.pose;
+      tn.true_pose = robot_->true_pose();
+      tn.features = std::move(*features);
+      nodes_.push_back(std::move(tn));
+      if (e.node != sm::kNoNode) edges_.push_back({e.node, nodes_.back().id});
+      reply.node = nodes_.back().id;
+      reply.ok = true;
+      score_pending_ = static_cast<int>(nodes_.size() - 1);
+      score_from_ = {robot_->odometry().x_m, robot_->odometry().y_m, 0};
+      if (log) {
+        char line[200];
+        const auto& tp = nodes_.back().true_pose;
+        std::snprintf(line, sizeof line, "node %-8s stored at (%.2f, %.2f, %.0f deg), %zu features",
+                      nodes_.back().name.c_str(), tp.x_m, tp.y_m, tp.heading_rad * 180 / M_PI,
+                      nodes_.back().features.size());
+        log(line);
+      }
+    } else {
+      ++store_failures_;
+      if (log) log("node store failed: " + id.status().message());
+    }
+  } else {
+    ++store_failures_;
+  }
+  Send(reply);
+}
+
+void RoamMission::HandleEffect(const sm::Effect& e) {
+  switch (e.kind) {
+    case sm::EffectKind::kStoreNode:
+      StoreNode(e);
+      break;
+    case sm::EffectKind::kLocalize:
+      in_.localization = Localize(e.request_id);
+      break;
+    case sm::EffectKind::kPlanRoute: {
+      sm::Command c;
+      c.kind = sm::CommandKind::kRoute;
+      c.route = Plan(e.request_id, e.node, e.other_node);
+      Send(c);
+      break;
+    }
+    case sm::EffectKind::kLogEvent:
+      recent_events_.push_back(e);
+      break;
+  }
+}
+
+void RoamMission::Cycle() {
+  UpdateLight();
+  const double t = robot_->sim_seconds();
+  if (t >= next_camera_s_) {
+    next_camera_s_ = t + robot_->options().camera_period_s;
+    Vision();
+  }
+  if (t >= next_stereo_s_) {
+    next_stereo_s_ = t + robot_->options().stereo_period_s;
+    (void)robot_->CaptureStereo(out_.pan_target_rad);
+  }
+  // Inputs from the "mailboxes".
+  const motor::Odometry od = robot_->odometry();
+  in_.odom.valid = od.valid;
+  in_.odom.pose = {od.x_m, od.y_m, Wrap(od.theta_rad)};
+  in_.odom.v_mps = od.v_mps;
+  in_.odom.w_radps = od.omega_radps;
+  in_.odom.stamp = od.stamp;
+  const motor::MotorState ms = robot_->motor_state();
+  constexpr uint32_t kNotOperational = motor::stop::kNotRunning | motor::stop::kDriveNotReady |
+                                       motor::stop::kNotEnabled | motor::stop::kDriveFault |
+                                       motor::stop::kBusOff | motor::stop::kDriveLost;
+  constexpr uint32_t kFault =
+      motor::stop::kDriveFault | motor::stop::kBusOff | motor::stop::kDriveLost;
+  in_.motor.valid = true;
+  in_.motor.operational = (ms.stop_reasons & kNotOperational) == 0;
+  in_.motor.fault = (ms.stop_reasons & kFault) != 0;
+  in_.motor.fault_code = std::max(ms.drives[0].last_emcy_code, ms.drives[1].last_emcy_code);
+  in_.motor.stamp = robot_->now();
+  in_.obstacles = robot_->obstacles();
+  in_.command = sm::Command{};
+  if (!pending_.empty()) {
+    in_.command = pending_.front();
+    pending_.erase(pending_.begin());
+  }
+  out_ = sm::Step(state_, in_, robot_->now(), params_);
+  state_ = out_.state;
+  for (const sm::Effect& e : out_.effects) HandleEffect(e);
+  if (in_.localization.request_id != 0 && state_.pending_localize_request == 0)
+    in_.localization = sm::LocalizationInput{};
+  RecordPhase();
+  robot_->Command(out_.wheels.v_mps, out_.wheels.w_radps);
+  for (int i = 0; i < kTicksPerCycle; ++i) {
+    robot_->Tick();
+    if (on_tick) on_tick(*this);
+  }
+  if (robot_->sim_seconds() >= next_traj_s_) {
+    next_traj_s_ = robot_->sim_seconds() + 0.2;
+    const auto p = robot_->true_pose();
+    traj_.push_back({robot_->sim_seconds(), p.x_m, p.y_m, current_target_});
+  }
+}
+
+void RoamMission::RunFor(double seconds) {
+  const double end = robot_->sim_seconds() + seconds;
+  while (robot_->sim_seconds() < end) Cycle();
+}
+
+void RoamMission::Teleop(double v, double w) {
+  // The operator waits while someone is in front of the robot.
+  if (v > 0) {
+    const auto p = robot_->true_pose();
+    for (const sim::PersonState& ps : robot_->people()) {
+      const double dx = ps.position.x - p.x_m, dy = ps.position.y - p.y_m;
+      const double ahead = dx * std::cos(p.heading_rad) + dy * std::sin(p.heading_rad);
+      if (std::hypot(dx, dy) < 1.0 && ahead > 0) v = 0;
+    }
+  }
+  sm::Command c;
+  c.kind = sm::CommandKind::kDrive;
+  c.drive_v_mps = v;
+  c.drive_w_radps = w;
+  c.drive_duration_s = 0.1;
+  Send(c);
+  Cycle();
+}
+
+bool RoamMission::TurnTo(double heading, double timeout_s) {
+  const double end = robot_->sim_seconds() + timeout_s;
+  while (robot_->sim_seconds() < end) {
+    const double err = Wrap(heading - robot_->true_pose().heading_rad);
+    if (std::fabs(err) < 0.03) break;
+    Teleop(0, std::clamp(2.0 * err, -0.8, 0.8));
+  }
+  for (int i = 0; i < 25; ++i) Teleop(0, 0);
+  return std::fabs(Wrap(heading - robot_->true_pose().heading_rad)) < 0.05;
+}
+
+bool RoamMission::DriveTo(double x, double y, double tol_m, double timeout_s) {
+  const double end = robot_->sim_seconds() + timeout_s;
+  {
+    const auto p = robot_->true_pose();
+    TurnTo(std::atan2(y - p.y_m, x - p.x_m), 20);
+  }
+  while (robot_->sim_seconds() < end) {
+    const auto p = robot_->true_pose();
+    const double d = std::hypot(x - p.x_m, y - p.y_m);
+    if (d < tol_m) break;
+    const double err = Wrap(std::atan2(y - p.y_m, x - p.x_m) - p.heading_rad);
+    const double v = std::fabs(err) > 0.6 ? 0.0 : std::min(0.35, 0.8 * d);
+    Teleop(v, std::clamp(2.0 * err, -0.8, 0.8));
+  }
+  for (int i = 0; i < 25; ++i) Teleop(0, 0);
+  const auto p = robot_->true_pose();
+  return std::hypot(x - p.x_m, y - p.y_m) < tol_m + 0.05;
+}
+
+Status RoamMission::Teach() {
+  if (!robot_->BringUp()) return Status(EIO, "roam: the simulated drives did not come up");
+  RunFor(0.5);
+  const auto& route = robot_->world().route;
+  if (route.size() < 2) return Status::Invalid("roam: the world has no route (need >= 2 points)");
+  size_t count = route.size();
+  if (opt_.max_nodes > 0) count = std::min(count, static_cast<size_t>(opt_.max_nodes));
+  // The first route point is the start pose: the first node is made by StartMapping.
+  sm::Command start;
+  start.kind = sm::CommandKind::kStartMapping;
+  Send(start);
+  RunFor(0.5);
+  for (size_t i = 1; i < count; ++i) {
+    const sim::Vec2 pt = route[i];
+    // A revisit: a node within the dedupe radius is the same place.
+    const TaughtNode* same = nullptr;
+    for (const TaughtNode& n : nodes_)
+      if (std::hypot(n.true_pose.x_m - pt.x, n.true_pose.y_m - pt.y) <= opt_.dedupe_radius_m)
+        same = &n;
+    const sim::Vec2 goal = same ? sim::Vec2{same->true_pose.x_m, same->true_pose.y_m} : pt;
+    if (!DriveTo(goal.x, goal.y, 0.03, 120))
+      return Status(EIO, "roam: teleoperation could not reach route point " + std::to_string(i));
+    if (same != nullptr) {
+      const uint32_t prev = state_.previous_node;
+      const uint32_t sid = same->id;
+      TurnTo(same->true_pose.heading_rad, 20);
+      sm::Command stop;
+      stop.kind = sm::CommandKind::kStopMapping;
+      Send(stop);
+      RunFor(0.1);
+      sm::Command again;
+      again.kind = sm::CommandKind::kStartMapping;
+      again.from_existing = true;
+      again.node = sid;
+      again.node_pose = same->map_pose;
+      Send(again);
+      RunFor(0.2);
+      storage::EdgeRecord er;
+      er.from_node = prev;
+      er.to_node = sid;
+      if (prev != sid && prev != sm::kNoNode) {
+        if (store_->AddEdge(er).ok()) edges_.push_back({prev, sid});
+      }
+      if (log) log("route point " + std::to_string(i) + " revisits " + same->name + ": edge added");
+      continue;
+    }
+    sm::Command add;
+    add.kind = sm::CommandKind::kAddNode;
+    Send(add);
+    RunFor(0.3);
+  }
+  // Last node's validation view: drive 0.3 m back toward the previous point.
+  if (score_pending_ >= 0) {
+    const auto p = robot_->true_pose();
+    DriveTo(p.x_m - 0.35 * std::cos(p.heading_rad), p.y_m - 0.35 * std::sin(p.heading_rad), 0.03,
+            30);
+    RunFor(0.5);
+  }
+  sm::Command stop;
+  stop.kind = sm::CommandKind::kStopMapping;
+  Send(stop);
+  RunFor(0.2);
+  return Status::Ok();
+}
+
+Status RoamMission::RestartDaemon() {
+  if (!robot_->RestartMaster()) return Status(EIO, "roam: drives did not come up after restart");
+  state_ = sm::State{};
+  in_ = sm::Inputs{};
+  in_.visual.node = sm::kNoNode;
+  pending_.clear();
+  score_pending_ = -1;
+  store_.reset();
+  auto store = storage::MapStore::Open(db_path_);
+  if (!store.ok()) return store.status();
+  store_.emplace(std::move(*store));
+  auto list = store_->ListNodes();
+  if (!list.ok()) return list.status();
+  std::vector<TaughtNode> reloaded;
+  for (const storage::NodeSummary& ns : *list) {
+    TaughtNode tn;
+    tn.id = static_cast<uint32_t>(ns.id);
+    tn.name = ns.name;
+    tn.map_pose = {ns.pose.x_m, ns.pose.y_m, ns.pose.theta_rad};
+    tn.score = ns.score;
+    if (const TaughtNode* old = node(tn.id)) {
+      tn.true_pose = old->true_pose;  // ground truth is the simulator's, not the map file's
+      tn.scored = old->scored;
+      tn.score_ok = old->score_ok;
+    }
+    auto f = store_->GetFeatures(ns.id);
+    if (!f.ok()) return f.status();
+    tn.features = std::move(*f);
+    reloaded.push_back(std::move(tn));
+  }
+  auto edges = store_->ListEdges();
+  if (!edges.ok()) return edges.status();
+  edges_.clear();
+  for (const storage::EdgeRecord& e : *edges)
+    edges_.push_back({static_cast<uint32_t>(e.from_node), static_cast<uint32_t>(e.to_node)});
+  nodes_ = std::move(reloaded);
+  RunFor(0.5);
+  return Status::Ok();
+}
+
+TargetResult RoamMission::RunTarget(std::optional<uint32_t> goal) {
+  TargetResult r;
+  r.index = static_cast<int>(results_.size());
+  current_target_ = r.index;
+  if (nodes_.size() < 2) {
+    r.outcome = "no_map";
+    results_.push_back(r);
+    return r;
+  }
+  if (!goal) {
+    uint32_t pick;
+    do {
+      pick = nodes_[SplitMix(rng_state_) % nodes_.size()].id;
+    } while (pick == state_.current_node);
+    goal = pick;
+  }
+  r.node = *goal;
+  r.start_s = robot_->sim_seconds();
+  UpdateLight();
+  r.light = robot_->light();
+  sm::Command go;
+  go.kind = sm::CommandKind::kGoto;
+  go.node = *goal;
+  Send(go);
+  recent_events_.clear();
+  const double end = r.start_s + opt_.target_timeout_s;
+  double fault_healthy_s = 0;
+  bool done = false;
+  abort_target_ = false;
+  while (!done && !abort_target_ && robot_->sim_seconds() < end) {
+    Cycle();
+    for (const sm::Effect& e : recent_events_) {
+      if (e.event == sm::Event::kGoalReached && e.node == *goal) {
+        r.goal_reported = true;
+        done = true;
+      } else if (e.event == sm::Event::kHomingFailed) {
+        ++r.relocalizations;
+      } else if (e.event == sm::Event::kModeChanged && e.mode == sm::Mode::kReady &&
+                 e.reason != sm::Reason::kGoalReached && e.reason != sm::Reason::kNone) {
+        // Gave up (no route, relocalization exhausted, localization failed): try again once
+        // the robot is somewhere known, as an operator would.
+        r.outcome = sm::ReasonName(e.reason);
+        Send(go);
+      }
+    }
+    recent_events_.clear();
+    // Supervisor: a fault is reset once the drives are healthy again, then the goal re-issued.
+    if (state_.mode == sm::Mode::kFault) {
+      const bool healthy = in_.motor.operational && !in_.motor.fault;
+      fault_healthy_s = healthy ? fault_healthy_s + kCycleS : 0;
+      if (fault_healthy_s >= 0.5) {
+        sm::Command reset;
+        reset.kind = sm::CommandKind::kResetFault;
+        Send(reset);
+        Send(go);
+        fault_healthy_s = 0;
+      }
+    }
+  }
+  r.end_s = robot_->sim_seconds();
+  const TaughtNode* tn = node(*goal);
+  const auto p = robot_->true_pose();
+  r.error_cm = 100 * std::hypot(p.x_m - tn->true_pose.x_m, p.y_m - tn->true_pose.y_m);
+  r.heading_err_deg = std::fabs(Wrap(p.heading_rad - tn->true_pose.heading_rad)) * 180 / M_PI;
+  r.reached = r.goal_reported && r.error_cm <= opt_.reach_tolerance_m * 100;
+  if (r.reached) {
+    r.outcome = "reached";
+  } else if (r.goal_reported) {
+    r.outcome = "stopped_off_target";
+  } else if (abort_target_) {
+    r.outcome = "aborted";
+  } else if (r.outcome.empty()) {
+    r.outcome = "timeout";
+  }
+  if (!done) {
+    sm::Command stop;
+    stop.kind = sm::CommandKind::kStop;
+    Send(stop);
+    RunFor(0.2);
+  }
+  results_.push_back(r);
+  return r;
+}
+
+}  // namespace omninav::roam

@@ -1,0 +1,228 @@
+#include "daemon/bench/roam_robot.h"
+
+#include <cmath>
+
+namespace omninav::roam {
+namespace {
+
+constexpr Duration kTick = std::chrono::milliseconds(1);
+
+motor::DiffDriveOptions MasterOptions() {
+  motor::DiffDriveOptions o;
+  o.geometry.wheel_radius_m = 0.1;
+  o.geometry.track_m = 0.5;
+  o.geometry.counts_per_rev = 4096;
+  o.geometry.invert_left = false;
+  o.geometry.invert_right = true;
+  return o;
+}
+
+sim::SimDriveOptions DriveOptions(uint8_t node, const RobotOptions& r, uint64_t salt) {
+  sim::SimDriveOptions o;
+  o.node_id = node;
+  o.plant.slip_fraction = r.slip_fraction;
+  o.plant.encoder_noise_counts = 0.5;
+  o.plant.seed = r.seed * 7919 + salt;
+  return o;
+}
+
+obstacle::StereoCalibration StereoCalib(const sim::StereoOptions& s) {
+  obstacle::StereoCalibration c;
+  c.fx_px = s.intrinsics.fx_px;
+  c.fy_px = s.intrinsics.fy_px;
+  c.cx_px = s.intrinsics.cx_px;
+  c.cy_px = s.intrinsics.cy_px;
+  c.baseline_m = s.baseline_m;
+  c.width_px = s.intrinsics.width_px;
+  c.height_px = s.intrinsics.height_px;
+  return c;
+}
+
+obstacle::StereoHeadMount StereoMount(const sim::StereoOptions& s) {
+  obstacle::StereoHeadMount m;
+  m.pan_axis_x_m = s.mount_forward_m;
+  m.tilt_axis_height_m = s.height_m;
+  m.camera_left_m = s.baseline_m / 2;  // the renderer puts the left camera half a baseline left
+  return m;
+}
+
+}  // namespace
+
+RoamRobot::RoamRobot(sim::World world, const RobotOptions& options)
+    : world_(std::move(world)),
+      opt_(options),
+      clock_(Timestamp{std::chrono::seconds(100)}),
+      t0_(clock_.now()),
+      net_(clock_),
+      master_endpoint_(net_.connect("master")),
+      left_bus_(net_.connect("left")),
+      right_bus_(net_.connect("right")),
+      master_bus_(*master_endpoint_, clock_),
+      left_(*left_bus_, DriveOptions(1, options, 1), clock_.now()),
+      right_(*right_bus_, DriveOptions(2, options, 2), clock_.now()),
+      master_(std::make_unique<motor::DiffDriveMaster>(master_bus_, MasterOptions())),
+      loop_(clock_, kTick),
+      people_(world_, options.people, options.seed * 31 + world_.people.seed),
+      pose_(world_.start) {
+  loop_.add(
+      [this](Timestamp now) {
+        if (master_alive_) master_->step(now);
+      },
+      [this] { return master_alive_ ? master_->process_bus() : 0; });
+  loop_.add(left_);
+  loop_.add(right_);
+}
+
+Result<std::unique_ptr<RoamRobot>> RoamRobot::Create(const std::string& world_path,
+                                                     const RobotOptions& options) {
+  auto world = sim::LoadWorld(world_path);
+  if (!world.ok()) return world.status();
+  std::unique_ptr<RoamRobot> r(new RoamRobot(std::move(*world), options));
+  r->omni_ = std::make_unique<sim::OmniRenderer>(r->world_, OmniCalibration{});
+  r->stereo_ = std::make_unique<sim::StereoRenderer>(r->world_);
+  auto un = Unwrapper::Create(OmniCalibration{});
+  if (!un.ok()) return un.status();
+  r->unwrapper_.emplace(std::move(*un));
+  FeatureOptions fo;
+  auto ex = FeatureExtractor::Create(fo);
+  if (!ex.ok()) return ex.status();
+  r->extractor_.emplace(std::move(*ex));
+  const sim::StereoOptions& so = r->stereo_->options();
+  obstacle::StereoObstacleParams sp;
+  if (Status s = sp.Validate(); !s.ok()) return s;
+  r->mapper_ =
+      std::make_unique<obstacle::StereoObstacleMapper>(StereoCalib(so), StereoMount(so), sp);
+  return r;
+}
+
+bool RoamRobot::BringUp(Duration limit) {
+  if (!master_->start().ok()) return false;
+  const Timestamp end = clock_.now() + limit;
+  while (clock_.now() < end) {
+    Command(0, 0);
+    Tick();
+    if (master_->state().stop_reasons == 0) return true;
+  }
+  return false;
+}
+
+bool RoamRobot::RestartMaster() {
+  master_ = std::make_unique<motor::DiffDriveMaster>(master_bus_, MasterOptions());
+  master_alive_ = true;
+  // The new process drains whatever the bus queued for the dead one (a new socket starts empty).
+  can::CanFrameEvent ev;
+  while (master_bus_.receive(&ev) > 0) {
+  }
+  return BringUp();
+}
+
+void RoamRobot::Command(double v_mps, double w_radps) {
+  cmd_v_ = v_mps;
+  cmd_w_ = w_radps;
+}
+
+void RoamRobot::Tick() {
+  if (master_alive_) {
+    const auto& g = master_->options().geometry;
+    const double half = g.track_m / 2;
+    master_->set_wheel_velocities((cmd_v_ - cmd_w_ * half) / g.wheel_radius_m,
+                                 (cmd_v_ + cmd_w_ * half) / g.wheel_radius_m, clock_.now());
+  }
+  loop_.tick();
+  IntegratePose();
+}
+
+std::vector<sim::PersonState> RoamRobot::AllPeople() {
+  std::vector<sim::PersonState> all = people_.At(sim_seconds());
+  int id = 100;
+  for (const sim::Vec2& p : standing_) all.push_back({p, id++});
+  return all;
+}
+
+void RoamRobot::IntegratePose() {
+  const auto& g = master_->options().geometry;
+  const double gl = left_.plant().ground_travel_counts();
+  const double gr = -right_.plant().ground_travel_counts();  // mirrored mounting
+  const double dl = g.counts_to_rad(gl - last_ground_l_) * g.wheel_radius_m;
+  const double dr = g.counts_to_rad(gr - last_ground_r_) * g.wheel_radius_m;
+  last_ground_l_ = gl;
+  last_ground_r_ = gr;
+  const double ds = (dl + dr) / 2, dth = (dr - dl) / g.track_m;
+  const double dt = ToSeconds(kTick);
+  true_v_ = ds / dt;
+  true_w_ = dth / dt;
+  const double mid = pose_.heading_rad + dth / 2;
+  sim::Pose2D next = pose_;
+  next.x_m += ds * std::cos(mid);
+  next.y_m += ds * std::sin(mid);
+  next.heading_rad = std::remainder(pose_.heading_rad + dth, 2 * M_PI);
+  // Contact with walls and boxes: the robot cannot pass through; a contact counts once until the
+  // robot is clear again. Only motion that reduces the clearance is refused.
+  const double r = opt_.robot_radius_m;
+  const double c_now = world_.Clearance({pose_.x_m, pose_.y_m});
+  const double c_next = world_.Clearance({next.x_m, next.y_m});
+  if (c_next < r && c_next < c_now) {
+    if (!in_contact_) ++collisions_;
+    in_contact_ = true;
+    next.x_m = pose_.x_m;
+    next.y_m = pose_.y_m;
+  } else if (c_next >= r + 0.01) {
+    in_contact_ = false;
+  }
+  pose_ = next;
+  // People: a contact caused by the robot is one where the robot moves toward the person.
+  if (++ticks_ % 10 == 0 && std::fabs(ds) > 1e-6) {
+    bool touching = false;
+    const double reach = r + world_.people.radius_m;
+    for (const sim::PersonState& p : AllPeople()) {
+      const double dx = p.position.x - pose_.x_m, dy = p.position.y - pose_.y_m;
+      const double d = std::hypot(dx, dy);
+      const double toward = (dx * std::cos(pose_.heading_rad) + dy * std::sin(pose_.heading_rad)) *
+                            (ds > 0 ? 1.0 : -1.0);
+      if (d < reach && toward > 0) touching = true;
+    }
+    if (touching && !in_person_contact_) ++people_contacts_;
+    in_person_contact_ = touching;
+  }
+}
+
+Result<FeatureSet> RoamRobot::CaptureFeatures(cv::Mat* panorama) {
+  if (camera_down_) return Status(ENODEV, "omni camera: device gone");
+  sim::SceneState scene;
+  scene.light = light_;
+  scene.people = AllPeople();
+  scene.noise_seed = opt_.seed * 1000003 + frame_++;
+  if (Status s = omni_->Render(pose_, scene, raw_); !s.ok()) return s;
+  if (Status s = unwrapper_->Unwrap(raw_, pano_); !s.ok()) return s;
+  if (panorama != nullptr) pano_.copyTo(*panorama);
+  return extractor_->Extract(pano_, unwrapper_->geometry());
+}
+
+Status RoamRobot::CaptureStereo(double pan_rad) {
+  sim::SceneState scene;
+  scene.light = light_;
+  scene.people = AllPeople();
+  scene.noise_seed = opt_.seed * 2000003 + frame_++;
+  if (Status s = stereo_->Render(pose_, pan_rad, scene, stereo_frame_); !s.ok()) return s;
+  const auto& so = stereo_->options();
+  const cv::Mat& z = stereo_frame_.left_depth_m;
+  disparity_.create(z.rows, z.cols, CV_32F);
+  const float k = static_cast<float>(so.intrinsics.fx_px * so.baseline_m);
+  for (int y = 0; y < z.rows; ++y) {
+    const float* zr = z.ptr<float>(y);
+    float* dr = disparity_.ptr<float>(y);
+    for (int x = 0; x < z.cols; ++x) dr[x] = zr[x] > 0 ? k / zr[x] : 0.f;
+  }
+  const motor::Odometry od = master_->odometry();
+  const obstacle::Pose2 odom{od.x_m, od.y_m, od.theta_rad};
+  return mapper_->ProcessDisparity(disparity_, {pan_rad, so.tilt_rad}, odom, clock_.now());
+}
+
+void RoamRobot::AddBox(const sim::Box& box) {
+  world_.boxes.push_back(box);
+  // The renderers keep references into the world; rebuild them so they see the new box.
+  omni_ = std::make_unique<sim::OmniRenderer>(world_, OmniCalibration{});
+  stereo_ = std::make_unique<sim::StereoRenderer>(world_);
+}
+
+}  // namespace omninav::roam

@@ -1,0 +1,145 @@
+// RoamRobot: the simulated robot for `omninav-bench roam` and the tests in tests/sim, composed of
+// the project's real modules and run single-threaded in lockstep on a SimClock.
+//
+// Why lockstep and not the daemon: when this was written the daemon's runtime (daemon/runtime)
+// was a skeleton without a simulation mode, so the bench composes the same parts the daemon
+// wires, in the same order a control cycle uses them:
+//   * CAN: DiffDriveMaster (CiA 402 master) <-> in-process bus (behind a FaultyCanBus, so tests
+//     can take the bus off) <-> two SimDrive wheel drives with their WheelPlants, on CanLockstep
+//     at a 1 ms tick. The robot's true pose is integrated from the plants' ground travel, so
+//     slip, ramps, quick stops and heartbeat-consumer stops move (or stop) the true robot.
+//   * Omni camera: OmniRenderer (people, day/night light) -> Unwrapper -> FeatureExtractor (SIFT).
+//   * Stereo: StereoRenderer's true depth -> disparity -> StereoObstacleMapper (the real
+//     odometry-frame grid and snapshot). SGBM itself is skipped for speed; nav/obstacle tests it.
+// The state machine, homing, matching and planning live in RoamMission (roam_mission.h).
+//
+// Thread-safety: one thread.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "drivers/base/clock.h"
+#include "drivers/can/faulty_bus.h"
+#include "drivers/can/in_process_bus.h"
+#include "drivers/motor/diff_drive_master.h"
+#include "drivers/sim/drive/can_lockstep.h"
+#include "drivers/sim/drive/sim_drive.h"
+#include "drivers/sim/omni_renderer.h"
+#include "drivers/sim/people.h"
+#include "drivers/sim/stereo_renderer.h"
+#include "drivers/sim/world.h"
+#include "nav/obstacle/stereo_obstacles.h"
+#include "nav/vision/feature_extractor.h"
+#include "nav/vision/panorama.h"
+
+namespace omninav::roam {
+
+struct RobotOptions {
+  int people = -1;           // -1: the world's count
+  uint64_t seed = 1;         // people, sensor noise, wheel slip
+  double slip_fraction = 0.01;  // ground travel 1% short of the wheel rotation (odometry error)
+  double camera_period_s = 0.2;
+  double stereo_period_s = 0.25;
+  double robot_radius_m = 0.25;
+};
+
+class RoamRobot {
+ public:
+  // Fails (clear message) on a bad world or options.
+  static Result<std::unique_ptr<RoamRobot>> Create(const std::string& world_path,
+                                                   const RobotOptions& options);
+
+  const sim::World& world() const { return world_; }
+  const RobotOptions& options() const { return opt_; }
+  Timestamp now() const { return clock_.now(); }
+  double sim_seconds() const { return ToSeconds(clock_.now() - t0_); }
+
+  // Brings the drives up (NMT, SDO, enable ladder). False if they do not come up in `limit`.
+  bool BringUp(Duration limit = std::chrono::seconds(3));
+  // Newest wheel command (m/s, rad/s), from the control step; re-sent every tick so the deadman
+  // sees a live controller.
+  void Command(double v_mps, double w_radps);
+  // Advances one CAN tick (1 ms) and the true pose.
+  void Tick();
+
+  motor::MotorState motor_state() const { return master_->state(); }
+  motor::Odometry odometry() const { return master_->odometry(); }
+  sim::Pose2D true_pose() const { return pose_; }
+  double true_speed_mps() const { return true_v_; }
+  double true_turn_radps() const { return true_w_; }
+  std::vector<sim::PersonState> people() { return people_.At(sim_seconds()); }
+  // Static (walls, boxes) and people collisions the robot drove into since the start.
+  int collisions() const { return collisions_; }
+  int people_contacts() const { return people_contacts_; }
+
+  void set_light(const std::string& light) { light_ = light; }
+  const std::string& light() const { return light_; }
+
+  // One omni frame at the true pose -> SIFT features of its panorama. `panorama` gets the
+  // unwrapped image when not null.
+  Result<FeatureSet> CaptureFeatures(cv::Mat* panorama = nullptr);
+  // One stereo frame folded into the obstacle grid (odometry frame).
+  Status CaptureStereo(double pan_rad);
+  obstacle::ObstacleSnapshot obstacles() const { return mapper_->Snapshot(); }
+
+  // Faults and world changes (tests, fault runs).
+  sim::SimDrive& left_drive() { return left_; }
+  sim::SimDrive& right_drive() { return right_; }
+  can::FaultyCanBus& master_bus() { return master_bus_; }
+  can::InProcessCanNetwork& network() { return net_; }
+  void set_master_alive(bool alive) { master_alive_ = alive; }  // false: the daemon "dies"
+  // A new master process (the daemon restarted by systemd): fresh odometry, bring-up again.
+  bool RestartMaster();
+  bool master_alive() const { return master_alive_; }
+  // While down, CaptureFeatures fails (-ENODEV, as a V4L2 camera that went away).
+  void set_camera_down(bool down) { camera_down_ = down; }
+  // Extra people at fixed places (a person standing in the way), added to the walkers.
+  void set_standing_people(std::vector<sim::Vec2> at) { standing_ = std::move(at); }
+  // Furniture moved: a box added to the world (renderers and collisions see it).
+  void AddBox(const sim::Box& box);
+  sim::World& mutable_world() { return world_; }
+
+ private:
+  RoamRobot(sim::World world, const RobotOptions& options);
+  std::vector<sim::PersonState> AllPeople();
+  void IntegratePose();
+
+  sim::World world_;
+  RobotOptions opt_;
+  SimClock clock_;
+  Timestamp t0_;
+  can::InProcessCanNetwork net_;
+  std::unique_ptr<can::CanBus> master_endpoint_, left_bus_, right_bus_;
+  can::FaultyCanBus master_bus_;
+  sim::SimDrive left_, right_;
+  std::unique_ptr<motor::DiffDriveMaster> master_;
+  sim::CanLockstep loop_;
+  bool master_alive_ = true;
+  bool camera_down_ = false;
+  double cmd_v_ = 0, cmd_w_ = 0;
+
+  sim::PeopleSim people_;
+  std::vector<sim::Vec2> standing_;
+  std::string light_ = "day";
+  std::unique_ptr<sim::OmniRenderer> omni_;
+  std::unique_ptr<sim::StereoRenderer> stereo_;
+  std::optional<Unwrapper> unwrapper_;
+  std::optional<FeatureExtractor> extractor_;
+  std::unique_ptr<obstacle::StereoObstacleMapper> mapper_;
+  cv::Mat raw_, pano_;
+  sim::StereoFrame stereo_frame_;
+  cv::Mat disparity_;
+  uint64_t frame_ = 0;
+  uint64_t ticks_ = 0;
+
+  sim::Pose2D pose_;
+  double last_ground_l_ = 0, last_ground_r_ = 0;
+  double true_v_ = 0, true_w_ = 0;
+  int collisions_ = 0, people_contacts_ = 0;
+  bool in_contact_ = false, in_person_contact_ = false;
+};
+
+}  // namespace omninav::roam
