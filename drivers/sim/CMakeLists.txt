@@ -10,6 +10,7 @@ add_library(omninav_sim_world
   stereo_renderer.cpp
   floor_plan.cpp
   people.cpp
+  robot_plant.cpp
 )
 target_include_directories(omninav_sim_world PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omninav_sim_world
