@@ -28,8 +28,9 @@ int RunFaults(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "faults: --seed takes an integer >= 0\n");
     return 2;
   }
-  std::printf("| fault | wheels stopped after | recovered (goal reached) after | nodes acked / on disk "
-              "| integrity | collisions | note |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| fault | wheels stopped after | recovered (goal reached) after | nodes acked / on disk "
+      "| integrity | collisions | note |\n|---|---|---|---|---|---|---|\n");
   int bad = 0;
   for (roam::Fault f : roam::AllFaults()) {
     if (args->has("only") && args->str("only") != roam::FaultName(f)) continue;

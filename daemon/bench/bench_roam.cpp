@@ -37,7 +37,7 @@ double Percentile(std::vector<double> v, double q) {
 int RunRoam(const std::vector<std::string>& argv) {
   auto args = Args::Parse(
       argv, {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out", "db"},
-      {"quiet"});
+      {"quiet", "verbose"});
   if (!args.ok()) {
     std::fprintf(stderr, "roam: %s\n", args.status().message().c_str());
     return 2;
@@ -92,6 +92,7 @@ int RunRoam(const std::vector<std::string>& argv) {
     return 1;
   }
   roam::RoamMission& m = **mission;
+  m.verbose = args->has("verbose");
   m.log = [quiet](const std::string& line) {
     if (!quiet) std::printf("%s\n", line.c_str());
     std::fflush(stdout);
@@ -105,18 +106,25 @@ int RunRoam(const std::vector<std::string>& argv) {
   }
   int poor = 0;
   for (const auto& n : m.nodes()) poor += n.scored && !n.score_ok;
+  std::fflush(stdout);
   std::printf("== taught %zu nodes, %zu edges (%d poor waypoints) in %.0f s simulated\n",
               m.nodes().size(), m.edges().size(), poor, m.robot().sim_seconds());
   const double teach_sim_s = m.robot().sim_seconds();
   for (int i = 0; i < mo.targets; ++i) {
     const roam::TargetResult r = m.RunTarget();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    std::printf("target %3d/%d -> node %-3u %-6s %-18s error %5.1f cm %4.1f deg  %5.1f s  "
-                "[%.0f s sim, %.0f s wall]\n",
-                i + 1, mo.targets, r.node, r.light.c_str(), r.outcome.c_str(), r.error_cm,
-                r.heading_err_deg, r.end_s - r.start_s, m.robot().sim_seconds(), wall);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    std::printf(
+        "target %3d/%d -> node %-3u %-6s %-18s error %5.1f cm %4.1f deg  %5.1f s  "
+        "[%.0f s sim, %.0f s wall]\n",
+        i + 1, mo.targets, r.node, r.light.c_str(), r.outcome.c_str(), r.error_cm,
+        r.heading_err_deg, r.end_s - r.start_s, m.robot().sim_seconds(), wall);
     std::fflush(stdout);
   }
+  std::printf(
+      "== wall time: vision %.1f s, stereo %.1f s, CAN lockstep %.1f s, state machine + "
+      "effects %.1f s\n",
+      m.wall_vision_s, m.wall_stereo_s, m.wall_can_s, m.wall_step_s);
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double sim_s = m.robot().sim_seconds();
@@ -160,12 +168,12 @@ int RunRoam(const std::vector<std::string>& argv) {
                    {"light", r.light},
                    {"seconds", r.end_s - r.start_s}});
   j["per_target"] = per;
-  std::printf("== %s: %d/%d reached (%.1f%%), collisions %d, final error p95 %.1f cm, heading "
-              "p95 %.1f deg, %.0f s simulated in %.0f s wall (%.1fx real time)\n",
-              world_name.c_str(), reached, mo.targets,
-              mo.targets > 0 ? 100.0 * reached / mo.targets : 0.0, collisions,
-              Percentile(err_cm, 0.95), Percentile(head_deg, 0.95), sim_s, wall_s,
-              wall_s > 0 ? sim_s / wall_s : 0.0);
+  std::printf(
+      "== %s: %d/%d reached (%.1f%%), collisions %d, final error p95 %.1f cm, heading "
+      "p95 %.1f deg, %.0f s simulated in %.0f s wall (%.1fx real time)\n",
+      world_name.c_str(), reached, mo.targets, mo.targets > 0 ? 100.0 * reached / mo.targets : 0.0,
+      collisions, Percentile(err_cm, 0.95), Percentile(head_deg, 0.95), sim_s, wall_s,
+      wall_s > 0 ? sim_s / wall_s : 0.0);
   if (args->has("json")) {
     std::ofstream f(args->str("json"));
     f << j.dump(2) << "\n";

@@ -27,7 +27,8 @@ uint32_t FarthestNode(const RoamMission& m) {
   double best_d = -1;
   for (const TaughtNode& n : m.nodes()) {
     if (n.id == cur || c == nullptr) continue;
-    const double d = std::hypot(n.true_pose.x_m - c->true_pose.x_m, n.true_pose.y_m - c->true_pose.y_m);
+    const double d =
+        std::hypot(n.true_pose.x_m - c->true_pose.x_m, n.true_pose.y_m - c->true_pose.y_m);
     if (d > best_d) {
       best_d = d;
       best = n.id;
@@ -67,8 +68,8 @@ const char* FaultName(Fault f) {
 }
 
 std::vector<Fault> AllFaults() {
-  return {Fault::kDriveFault,  Fault::kDriveReboot,    Fault::kBusOff,
-          Fault::kDaemonKill,  Fault::kCameraGone,     Fault::kPersonStanding,
+  return {Fault::kDriveFault,     Fault::kDriveReboot, Fault::kBusOff,
+          Fault::kDaemonKill,     Fault::kCameraGone,  Fault::kPersonStanding,
           Fault::kFurnitureMoved, Fault::kDiskFull,    Fault::kReadOnly};
 }
 
@@ -85,6 +86,7 @@ Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t see
   mo.seed = seed;
   mo.lighting = Lighting::kDay;
   mo.target_timeout_s = 200;
+  mo.max_nodes = 4;  // enough for a two-leg route; keeps each scenario short
   auto mission = RoamMission::Create(std::move(*robot), mo);
   if (!mission.ok()) return mission.status();
   RoamMission& m = **mission;
@@ -135,11 +137,13 @@ Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t see
     box.height_m = 2.0;
     box.shape.half_x = 0.6;
     box.shape.half_y = 0.2;
-    box.texture = r.world().boxes.empty() ? r.world().walls.front().base : r.world().boxes.front().texture;
+    box.texture =
+        r.world().boxes.empty() ? r.world().walls.front().base : r.world().boxes.front().texture;
     bool placed = false;
     for (int k = 0; k < 16 && !placed; ++k) {
       const double a = g->true_pose.heading_rad + k * M_PI / 8;
-      box.shape.center = {g->true_pose.x_m + 0.8 * std::cos(a), g->true_pose.y_m + 0.8 * std::sin(a)};
+      box.shape.center = {g->true_pose.x_m + 0.8 * std::cos(a),
+                          g->true_pose.y_m + 0.8 * std::sin(a)};
       box.shape.yaw_rad = a + M_PI / 2;
       sim::World probe = r.world();
       probe.boxes.push_back(box);
@@ -154,7 +158,8 @@ Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t see
       }
       if (clear) placed = true;
     }
-    if (!placed) return Status(EINVAL, "faults: no place for the cupboard near node " + std::to_string(goal));
+    if (!placed)
+      return Status(EINVAL, "faults: no place for the cupboard near node " + std::to_string(goal));
     r.AddBox(box);
     const TargetResult t = m.RunTarget(goal);
     rep.reached = t.reached;
@@ -166,7 +171,7 @@ Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t see
     const uint32_t goal = FarthestNode(m);
     double t_fault = -1, t_end = -1;
     bool injected = false, ended = false;
-    const double duration = fault == Fault::kCameraGone     ? 2.0
+    const double duration = fault == Fault::kCameraGone       ? 2.0
                             : fault == Fault::kPersonStanding ? 30.0
                             : fault == Fault::kBusOff         ? 0.5
                             : fault == Fault::kDaemonKill     ? 2.0
@@ -176,8 +181,8 @@ Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t see
       const sm::State& s = mm.state();
       if (!injected) {
         const bool mid_edge = s.mode == sm::Mode::kNavigating &&
-                              s.phase == sm::Phase::kGeneralPositioning && s.phase_elapsed_s > 2.0 &&
-                              r.true_speed_mps() > 0.1;
+                              s.phase == sm::Phase::kGeneralPositioning &&
+                              s.phase_elapsed_s > 2.0 && r.true_speed_mps() > 0.1;
         const bool homing = s.mode == sm::Mode::kNavigating &&
                             s.phase == sm::Phase::kPoseStabilization && !Stopped(r);
         const bool trigger = fault == Fault::kCameraGone ? homing : mid_edge;
@@ -203,8 +208,8 @@ Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t see
             break;
           case Fault::kPersonStanding: {
             const auto p = r.true_pose();
-            r.set_standing_people({{p.x_m + 0.9 * std::cos(p.heading_rad),
-                                    p.y_m + 0.9 * std::sin(p.heading_rad)}});
+            r.set_standing_people(
+                {{p.x_m + 0.9 * std::cos(p.heading_rad), p.y_m + 0.9 * std::sin(p.heading_rad)}});
             break;
           }
           default:
@@ -245,7 +250,8 @@ Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t see
       t = m.RunTarget(goal);
     }
     m.on_tick = nullptr;
-    if (!injected) return Status(EIO, std::string("faults: the trigger for ") + rep.name + " never came");
+    if (!injected)
+      return Status(EIO, std::string("faults: the trigger for ") + rep.name + " never came");
     rep.reached = t.reached;
     rep.final_error_cm = t.error_cm;
     rep.relocalizations = t.relocalizations;

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,7 +20,9 @@ namespace {
 constexpr double kCycleS = 0.02;  // control period (50 Hz)
 constexpr int kTicksPerCycle = 20;
 
-double Wrap(double a) { return obstacle::WrapAngle(a); }
+double Wrap(double a) {
+  return obstacle::WrapAngle(a);
+}
 
 uint64_t SplitMix(uint64_t& s) {
   uint64_t z = (s += 0x9E3779B97F4A7C15ull);
@@ -78,8 +81,7 @@ RoamMission::~RoamMission() {
   store_.reset();
   if (own_db_) {
     std::error_code ec;
-    for (const char* suffix : {"", "-wal", "-shm"})
-      std::filesystem::remove(db_path_ + suffix, ec);
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path_ + suffix, ec);
   }
 }
 
@@ -131,7 +133,19 @@ void RoamMission::UpdateLight() {
 void RoamMission::RecordPhase() {
   std::string p = sm::ModeName(state_.mode);
   if (state_.mode == sm::Mode::kNavigating) p += std::string("/") + sm::PhaseName(state_.phase);
-  if (phases_.empty() || phases_.back().phase != p) phases_.push_back({robot_->sim_seconds(), p});
+  if (phases_.empty() || phases_.back().phase != p) {
+    phases_.push_back({robot_->sim_seconds(), p});
+    if (verbose && log) {
+      const auto tp = robot_->true_pose();
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "    %8.2f s  %-32s %-20s true (%.2f, %.2f, %.0f deg) matches %d err %.3f",
+                    robot_->sim_seconds(), p.c_str(), sm::ReasonName(state_.reason), tp.x_m, tp.y_m,
+                    tp.heading_rad * 180 / M_PI, in_.visual.positive_matches,
+                    double{in_.visual.homing_error});
+      log(line);
+    }
+  }
 }
 
 void RoamMission::Vision() {
@@ -346,14 +360,23 @@ void RoamMission::HandleEffect(const sm::Effect& e) {
 void RoamMission::Cycle() {
   UpdateLight();
   const double t = robot_->sim_seconds();
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
   if (t >= next_camera_s_) {
     next_camera_s_ = t + robot_->options().camera_period_s;
+    const auto t0 = Clock::now();
     Vision();
+    wall_vision_s += since(t0);
   }
   if (t >= next_stereo_s_) {
     next_stereo_s_ = t + robot_->options().stereo_period_s;
+    const auto t0 = Clock::now();
     (void)robot_->CaptureStereo(out_.pan_target_rad);
+    wall_stereo_s += since(t0);
   }
+  const auto t_step = Clock::now();
   // Inputs from the "mailboxes".
   const motor::Odometry od = robot_->odometry();
   in_.odom.valid = od.valid;
@@ -385,10 +408,13 @@ void RoamMission::Cycle() {
     in_.localization = sm::LocalizationInput{};
   RecordPhase();
   robot_->Command(out_.wheels.v_mps, out_.wheels.w_radps);
+  wall_step_s += since(t_step);
+  const auto t_can = Clock::now();
   for (int i = 0; i < kTicksPerCycle; ++i) {
     robot_->Tick();
     if (on_tick) on_tick(*this);
   }
+  wall_can_s += since(t_can);
   if (robot_->sim_seconds() >= next_traj_s_) {
     next_traj_s_ = robot_->sim_seconds() + 0.2;
     const auto p = robot_->true_pose();
@@ -501,12 +527,15 @@ Status RoamMission::Teach() {
     Send(add);
     RunFor(0.3);
   }
-  // Last node's validation view: drive 0.3 m back toward the previous point.
+  // Last node's validation view: 0.35 m back toward the previous point, then onto the node again.
   if (score_pending_ >= 0) {
+    const TaughtNode last = nodes_[static_cast<size_t>(score_pending_)];
     const auto p = robot_->true_pose();
     DriveTo(p.x_m - 0.35 * std::cos(p.heading_rad), p.y_m - 0.35 * std::sin(p.heading_rad), 0.03,
             30);
     RunFor(0.5);
+    DriveTo(last.true_pose.x_m, last.true_pose.y_m, 0.02, 30);
+    TurnTo(last.true_pose.heading_rad, 20);
   }
   sm::Command stop;
   stop.kind = sm::CommandKind::kStopMapping;
@@ -582,6 +611,8 @@ TargetResult RoamMission::RunTarget(std::optional<uint32_t> goal) {
   recent_events_.clear();
   const double end = r.start_s + opt_.target_timeout_s;
   double fault_healthy_s = 0;
+  double retry_at_s = -1;
+  int retries = 0;
   bool done = false;
   abort_target_ = false;
   while (!done && !abort_target_ && robot_->sim_seconds() < end) {
@@ -594,13 +625,19 @@ TargetResult RoamMission::RunTarget(std::optional<uint32_t> goal) {
         ++r.relocalizations;
       } else if (e.event == sm::Event::kModeChanged && e.mode == sm::Mode::kReady &&
                  e.reason != sm::Reason::kGoalReached && e.reason != sm::Reason::kNone) {
-        // Gave up (no route, relocalization exhausted, localization failed): try again once
-        // the robot is somewhere known, as an operator would.
+        // Gave up (no route, relocalization exhausted, localization failed): try again a
+        // few times after a pause, as an operator would.
         r.outcome = sm::ReasonName(e.reason);
-        Send(go);
+        if (retries < 3 && retry_at_s < 0) retry_at_s = robot_->sim_seconds() + 2.0;
       }
     }
     recent_events_.clear();
+    if (retry_at_s >= 0 && robot_->sim_seconds() >= retry_at_s) {
+      retry_at_s = -1;
+      ++retries;
+      Send(go);
+    }
+    if (retries >= 3 && retry_at_s < 0 && state_.mode == sm::Mode::kReady) break;
     // Supervisor: a fault is reset once the drives are healthy again, then the goal re-issued.
     if (state_.mode == sm::Mode::kFault) {
       const bool healthy = in_.motor.operational && !in_.motor.fault;

@@ -49,7 +49,7 @@ struct MissionOptions {
 struct TaughtNode {
   uint32_t id = 0;  // MapStore id
   std::string name;
-  sm::Pose2 map_pose;   // as the state machine stored it (map frame = teaching odometry)
+  sm::Pose2 map_pose;     // as the state machine stored it (map frame = teaching odometry)
   sim::Pose2D true_pose;  // ground truth at teaching time
   FeatureSet features;
   double score = 0;
@@ -61,7 +61,7 @@ struct TaughtNode {
 struct TargetResult {
   int index = 0;
   uint32_t node = 0;
-  bool reached = false;       // goal_reached and within reach_tolerance_m
+  bool reached = false;        // goal_reached and within reach_tolerance_m
   bool goal_reported = false;  // the state machine said goal_reached
   double error_cm = 0, heading_err_deg = 0;
   double start_s = 0, end_s = 0;
@@ -104,6 +104,9 @@ class RoamMission {
   // Hook run after every 1 ms tick (fault injection at a chosen moment).
   std::function<void(RoamMission&)> on_tick;
   std::function<void(const std::string&)> log;  // progress lines
+  bool verbose = false;                         // also log every mode/phase change
+  // Wall time spent per part (profiling the lockstep loop): vision, stereo, CAN ticks, step.
+  double wall_vision_s = 0, wall_stereo_s = 0, wall_can_s = 0, wall_step_s = 0;
 
   RoamRobot& robot() { return *robot_; }
   const std::vector<TaughtNode>& nodes() const { return nodes_; }

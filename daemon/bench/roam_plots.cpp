@@ -60,16 +60,18 @@ Status WritePlots(const RoamMission& m, const std::string& out_dir) {
                px(nb->true_pose.x_m, nb->true_pose.y_m), cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   }
   for (const TaughtNode& n : m.nodes()) {
-    const cv::Scalar c = (!n.scored || n.score_ok) ? cv::Scalar(40, 160, 40) : cv::Scalar(0, 140, 255);
+    const cv::Scalar c =
+        (!n.scored || n.score_ok) ? cv::Scalar(40, 160, 40) : cv::Scalar(0, 140, 255);
     const cv::Point p = px(n.true_pose.x_m, n.true_pose.y_m);
     cv::circle(map, p, 6, c, cv::FILLED, cv::LINE_AA);
     cv::putText(map, std::to_string(n.id), p + cv::Point(7, -7), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  cv::putText(map,
-              "nodes (green ok, orange poor score), edges, teaching path (grey), one colour per target",
-              cv::Point(8, map.rows - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
+  cv::putText(
+      map,
+      "nodes (green ok, orange poor score), edges, teaching path (grey), one colour per target",
+      cv::Point(8, map.rows - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+      cv::LINE_AA);
   if (Status s = Write(dir / "roam_map.png", map); !s.ok()) return s;
 
   // Phases over time.
@@ -99,8 +101,9 @@ Status WritePlots(const RoamMission& m, const std::string& out_dir) {
     const auto it = std::find(names.begin(), names.end(), ph[i].phase);
     const int k = static_cast<int>(it - names.begin());
     if (it == names.end()) continue;
-    cv::rectangle(pic, cv::Point(tx(ph[i].t_s), 6 + row * k), cv::Point(std::max(tx(t1), tx(ph[i].t_s) + 1), 22 + row * k),
-                  TargetColour(k), cv::FILLED);
+    cv::rectangle(pic, cv::Point(tx(ph[i].t_s), 6 + row * k),
+                  cv::Point(std::max(tx(t1), tx(ph[i].t_s) + 1), 22 + row * k), TargetColour(k),
+                  cv::FILLED);
   }
   char axis[64];
   std::snprintf(axis, sizeof axis, "simulated time 0 .. %.0f s", t_end);
@@ -119,8 +122,8 @@ Status WritePlots(const RoamMission& m, const std::string& out_dir) {
   for (int cm = 0; cm <= 20; cm += 5) {
     cv::line(err, cv::Point(el, ey(cm)), cv::Point(EW - 10, ey(cm)),
              cm == 10 ? cv::Scalar(0, 0, 220) : cv::Scalar(225, 225, 225), 1);
-    cv::putText(err, std::to_string(cm) + " cm", cv::Point(4, ey(cm) + 4),
-                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(err, std::to_string(cm) + " cm", cv::Point(4, ey(cm) + 4), cv::FONT_HERSHEY_SIMPLEX,
+                0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   const double n = std::max<size_t>(1, rs.size());
   for (size_t i = 0; i < rs.size(); ++i) {
@@ -136,8 +139,8 @@ Status WritePlots(const RoamMission& m, const std::string& out_dir) {
   std::ofstream csv(dir / "roam_targets.csv");
   csv << "index,node,light,outcome,reached,error_cm,heading_deg,seconds,relocalizations\n";
   for (const auto& r : rs)
-    csv << r.index << "," << r.node << "," << r.light << "," << r.outcome << "," << r.reached
-        << "," << r.error_cm << "," << r.heading_err_deg << "," << (r.end_s - r.start_s) << ","
+    csv << r.index << "," << r.node << "," << r.light << "," << r.outcome << "," << r.reached << ","
+        << r.error_cm << "," << r.heading_err_deg << "," << (r.end_s - r.start_s) << ","
         << r.relocalizations << "\n";
   if (!csv) return Status(EIO, "cannot write roam_targets.csv");
   return Status::Ok();

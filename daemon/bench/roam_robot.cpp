@@ -1,5 +1,6 @@
 #include "daemon/bench/roam_robot.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace omninav::roam {
@@ -126,7 +127,7 @@ void RoamRobot::Tick() {
     const auto& g = master_->options().geometry;
     const double half = g.track_m / 2;
     master_->set_wheel_velocities((cmd_v_ - cmd_w_ * half) / g.wheel_radius_m,
-                                 (cmd_v_ + cmd_w_ * half) / g.wheel_radius_m, clock_.now());
+                                  (cmd_v_ + cmd_w_ * half) / g.wheel_radius_m, clock_.now());
   }
   loop_.tick();
   IntegratePose();
@@ -194,6 +195,12 @@ Result<FeatureSet> RoamRobot::CaptureFeatures(cv::Mat* panorama) {
   scene.noise_seed = opt_.seed * 1000003 + frame_++;
   if (Status s = omni_->Render(pose_, scene, raw_); !s.ok()) return s;
   if (Status s = unwrapper_->Unwrap(raw_, pano_); !s.ok()) return s;
+  // Automatic gain, as the camera's auto-exposure would do: a dark panorama (night) is brought up
+  // toward mid grey (gain 1..4), so it keeps the contrast SIFT needs; day frames are left alone.
+  // Sensor noise is amplified with the signal, as in a real camera.
+  const double mean = cv::mean(pano_)[0];
+  const double gain = std::clamp(110.0 / std::max(mean, 1.0), 1.0, 4.0);
+  if (std::fabs(gain - 1.0) > 0.05) pano_.convertTo(pano_, -1, gain, 0.0);
   if (panorama != nullptr) pano_.copyTo(*panorama);
   return extractor_->Extract(pano_, unwrapper_->geometry());
 }

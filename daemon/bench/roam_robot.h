@@ -38,8 +38,8 @@
 namespace omninav::roam {
 
 struct RobotOptions {
-  int people = -1;           // -1: the world's count
-  uint64_t seed = 1;         // people, sensor noise, wheel slip
+  int people = -1;              // -1: the world's count
+  uint64_t seed = 1;            // people, sensor noise, wheel slip
   double slip_fraction = 0.01;  // ground travel 1% short of the wheel rotation (odometry error)
   double camera_period_s = 0.2;
   double stereo_period_s = 0.25;

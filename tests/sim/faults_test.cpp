@@ -15,7 +15,7 @@ std::string World() {
   return std::string(src ? src : ".") + "/etc/worlds/small.json";
 }
 
-FaultReport Run(Fault f) {
+FaultReport RunScenario(Fault f) {
   auto r = RunFault(f, World(), 1);
   EXPECT_TRUE(r.ok()) << r.status().message();
   if (!r.ok()) return {};
@@ -29,59 +29,59 @@ FaultReport Run(Fault f) {
 }
 
 TEST(SimFaults, DriveFaultMidEdgeStopsThenRecovers) {
-  const FaultReport r = Run(Fault::kDriveFault);
+  const FaultReport r = RunScenario(Fault::kDriveFault);
   EXPECT_GE(r.stop_s, 0);
   EXPECT_LT(r.stop_s, 0.5);
   EXPECT_TRUE(r.reached) << r.note;
 }
 
 TEST(SimFaults, DriveRebootMidEdgeStopsThenRecovers) {
-  const FaultReport r = Run(Fault::kDriveReboot);
+  const FaultReport r = RunScenario(Fault::kDriveReboot);
   EXPECT_GE(r.stop_s, 0);
   EXPECT_LT(r.stop_s, 0.5);
   EXPECT_TRUE(r.reached) << r.note;
 }
 
 TEST(SimFaults, BusOffStopsThenRecovers) {
-  const FaultReport r = Run(Fault::kBusOff);
+  const FaultReport r = RunScenario(Fault::kBusOff);
   EXPECT_GE(r.stop_s, 0);
   EXPECT_LT(r.stop_s, 1.0);
   EXPECT_TRUE(r.reached) << r.note;
 }
 
 TEST(SimFaults, DaemonKilledWhileMovingDrivesStopOnTheirOwn) {
-  const FaultReport r = Run(Fault::kDaemonKill);
+  const FaultReport r = RunScenario(Fault::kDaemonKill);
   EXPECT_GE(r.stop_s, 0);
   EXPECT_LT(r.stop_s, 1.0);  // consumer heartbeat 300 ms + quick-stop ramp
   EXPECT_TRUE(r.reached) << r.note;
 }
 
 TEST(SimFaults, CameraGoneTwoSecondsHoldsThenHomes) {
-  const FaultReport r = Run(Fault::kCameraGone);
+  const FaultReport r = RunScenario(Fault::kCameraGone);
   EXPECT_GE(r.stop_s, 0);
   EXPECT_LT(r.stop_s, 1.5);
   EXPECT_TRUE(r.reached) << r.note;
 }
 
 TEST(SimFaults, PersonStandingInFrontIsNotHit) {
-  const FaultReport r = Run(Fault::kPersonStanding);
+  const FaultReport r = RunScenario(Fault::kPersonStanding);
   EXPECT_TRUE(r.reached) << r.note;
 }
 
 TEST(SimFaults, FurnitureMovedEndsSafely) {
-  const FaultReport r = Run(Fault::kFurnitureMoved);
+  const FaultReport r = RunScenario(Fault::kFurnitureMoved);
   // Either homing copes with the changed view, or it fails and the robot relocalizes and
   // replans; both without a collision (checked in Run).
   EXPECT_TRUE(r.reached || r.relocalizations > 0) << r.note;
 }
 
 TEST(SimFaults, DiskFullDuringMappingLosesNothing) {
-  const FaultReport r = Run(Fault::kDiskFull);
+  const FaultReport r = RunScenario(Fault::kDiskFull);
   EXPECT_GE(r.store_failures, 2);
 }
 
 TEST(SimFaults, ReadOnlyMapDuringMappingLosesNothing) {
-  const FaultReport r = Run(Fault::kReadOnly);
+  const FaultReport r = RunScenario(Fault::kReadOnly);
   EXPECT_GE(r.store_failures, 2);
 }
 
