@@ -1,1 +1,11 @@
 # tests/daemon
+omninav_add_test(test_daemon_config LABELS unit SOURCES config_test.cpp LIBS omninav_config)
+target_compile_definitions(test_daemon_config PRIVATE OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+omninav_add_test(test_daemon_protocol LABELS unit SOURCES protocol_test.cpp LIBS omninav_protocol)
+omninav_add_test(test_command_server LABELS unit SOURCES command_server_test.cpp
+  LIBS omninav_server omninav_client omninav_queues)
+omninav_add_test(test_omninavd LABELS unit SOURCES omninavd_test.cpp
+  LIBS omninav_client omninav_server)
+target_compile_definitions(test_omninavd PRIVATE OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  OMNINAV_TEST_BUILD_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_omninavd omninavd omninav)

@@ -1,0 +1,5 @@
+add_executable(omninavd main.cpp)
+target_compile_definitions(omninavd PRIVATE OMNINAV_SYSCONFDIR="${CMAKE_INSTALL_FULL_SYSCONFDIR}")
+target_link_libraries(omninavd PRIVATE omninav_runtime)
+omninav_target_defaults(omninavd)
+install(TARGETS omninavd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})

@@ -1,0 +1,406 @@
+#include "daemon/runtime/daemon.h"
+
+#include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/eventfd.h>
+#include <sys/mman.h>
+#include <sys/signalfd.h>
+#include <sys/timerfd.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <deque>
+#include <map>
+
+#include "drivers/base/log.h"
+
+namespace omninav {
+namespace {
+constexpr const char* kLog = "omninavd";
+constexpr size_t kQueueCapacity = 256;
+using nlohmann::json;
+using protocol::Command;
+using protocol::ErrorCode;
+
+json SnapshotJson(const StateSnapshot& s, bool simulation, const char* realtime, double rate_hz) {
+  json j;
+  j["state"] = s.state;
+  j["substate"] = s.substate;
+  j["pose"] = {{"x_m", s.x_m}, {"y_m", s.y_m}, {"theta_rad", s.theta_rad}, {"valid", s.pose_valid}};
+  j["velocity"] = {{"v_mps", s.v_mps}, {"w_radps", s.w_radps}};
+  j["node"] = s.current_node;
+  j["goal"] = {{"node", s.goal_node}, {"outcome", s.goal_outcome}, {"seq", s.goal_seq}};
+  j["matches"] = s.matches;
+  j["score"] = s.score;
+  j["progress"] = s.progress;
+  j["route_edges_left"] = s.route_edges_left;
+  j["fault"] = s.fault;
+  j["mode"] = simulation ? "simulation" : "robot";
+  j["time_s"] = ToSeconds(s.stamp);
+  j["control"] = {{"cycle", s.cycle},
+                  {"rate_hz", rate_hz},
+                  {"realtime", realtime},
+                  {"overruns", s.overruns},
+                  {"max_overrun_ms", s.max_overrun_ms},
+                  {"last_period_ms", s.last_period_ms}};
+  return j;
+}
+
+}  // namespace
+
+// The server thread's side of the daemon: answers status from the snapshot mailbox, forwards
+// motion and mapping commands to the control thread, and routes the replies back.
+class Daemon::Handler : public RequestHandler {
+ public:
+  explicit Handler(Daemon& d) : d_(d) {}
+
+  void OnRequest(CommandServer& server, ClientId client, const PeerCredentials& peer,
+                 protocol::Request r) override {
+    (void)peer;
+    switch (r.command) {
+      case Command::kPing:
+        server.Send(client, protocol::FormatOk(r.id, {{"pong", true}}));
+        return;
+      case Command::kStatus: {
+        auto s = d_.control_->snapshot().read();
+        if (!s) {
+          server.Send(client, protocol::FormatError(r.id, ErrorCode::kUnavailable,
+                                                    "the control loop has not started yet"));
+          return;
+        }
+        server.Send(client, protocol::FormatOk(
+                                r.id, SnapshotJson(*s, d_.config_.simulation(), d_.realtime_name(),
+                                                   d_.config_.daemon.control_rate_hz)));
+        return;
+      }
+      case Command::kNodes:
+      case Command::kEdges:
+      case Command::kNodeShow:
+      case Command::kMapExport:
+        server.Send(client, protocol::FormatError(r.id, ErrorCode::kUnavailable,
+                                                  "this omninavd has no map store yet"));
+        return;
+      default:
+        break;
+    }
+    ControlCommand c;
+    c.token = next_token_++;
+    c.command = r.command;
+    c.node_id = r.node.id;
+    CopyText(c.name, r.name);
+    c.v_mps = r.v_mps;
+    c.w_radps = r.w_radps;
+    c.duration_s = r.duration_s;
+    if (!d_.commands_->try_enqueue(c)) {
+      server.Send(client, protocol::FormatError(r.id, ErrorCode::kBusy,
+                                                "the control thread's queue is full; retry"));
+      return;
+    }
+    pending_[c.token] = Pending{client, r.id, r.command};
+  }
+
+  void OnWake(CommandServer& server) override {
+    ControlReply rep;
+    while (d_.replies_->try_dequeue(rep)) {
+      auto it = pending_.find(rep.token);
+      if (it == pending_.end()) continue;
+      const Pending p = it->second;
+      pending_.erase(it);
+      if (rep.ok) {
+        json result = {{"message", rep.message}};
+        if (rep.node_id >= 0) result["node"] = rep.node_id;
+        server.Send(p.client, protocol::FormatOk(p.id, result));
+      } else {
+        server.Send(p.client, protocol::FormatError(p.id, rep.code, rep.message));
+      }
+    }
+  }
+
+  void OnDisconnect(ClientId client) override {
+    // Replies still due to a gone client are dropped when they arrive (tokens stay unique).
+    for (auto it = pending_.begin(); it != pending_.end();)
+      it = it->second.client == client ? pending_.erase(it) : std::next(it);
+  }
+
+ private:
+  struct Pending {
+    ClientId client;
+    json id;
+    Command command;
+  };
+  Daemon& d_;
+  uint64_t next_token_ = 1;
+  std::map<uint64_t, Pending> pending_;
+};
+
+Daemon::Daemon(Config config, DaemonFlags flags)
+    : config_(std::move(config)), flags_(std::move(flags)) {}
+
+Daemon::~Daemon() {
+  RequestShutdown();
+  if (control_) control_->RequestStop();
+  if (server_) server_->Stop();
+  if (control_thread_.joinable()) control_thread_.join();
+  if (server_thread_.joinable()) server_thread_.join();
+  if (unlink_socket_) ::unlink(socket_path_.c_str());
+}
+
+void Daemon::RequestShutdown() {
+  if (!shutdown_fd_) return;
+  const uint64_t one = 1;
+  ssize_t r = ::write(shutdown_fd_.get(), &one, sizeof(one));
+  (void)r;
+}
+
+Status Daemon::Start() {
+  if (!flags_.world_path.empty()) {
+    if (!config_.simulation())
+      return Status::Invalid("--world is only for a simulation config ([camera] driver = \"sim\")");
+    config_.sim.world_path = flags_.world_path;
+  }
+  SetLogLevel(flags_.verbose ? LogLevel::kDebug : config_.daemon.log_level);
+
+  // Signals are handled by the main thread's signalfd: block them before any thread starts so
+  // every thread inherits the mask.
+  sigset_t mask;
+  sigemptyset(&mask);
+  sigaddset(&mask, SIGINT);
+  sigaddset(&mask, SIGTERM);
+  sigaddset(&mask, SIGHUP);
+  if (pthread_sigmask(SIG_BLOCK, &mask, nullptr) != 0) return Status::Invalid("pthread_sigmask");
+  std::signal(SIGPIPE, SIG_IGN);
+  signal_fd_.reset(::signalfd(-1, &mask, SFD_CLOEXEC | SFD_NONBLOCK));
+  if (!signal_fd_) return Status::FromErrno(errno, "signalfd");
+  shutdown_fd_.reset(::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK));
+  if (!shutdown_fd_) return Status::FromErrno(errno, "eventfd");
+
+  auto notifier = SystemdNotifier::FromEnvironment();
+  if (!notifier) return notifier.take_status();
+  notifier_ = std::move(*notifier);
+
+  // The map database: --db, [daemon] db_path, $STATE_DIRECTORY/map.db, ./omninav-map.db.
+  db_path_ = flags_.db_path;
+  if (db_path_.empty()) db_path_ = config_.daemon.db_path;
+  if (db_path_.empty()) {
+    const char* sd = std::getenv("STATE_DIRECTORY");
+    db_path_ = sd && *sd ? std::string(sd).substr(0, std::string(sd).find(':')) + "/map.db"
+                         : "omninav-map.db";
+  }
+
+  // The command socket: --socket wins; else systemd's; else the configured/default path.
+  ListenSocket listener;
+  if (flags_.socket_path.empty()) {
+    auto activated = ListenSocketFromSystemd();
+    if (!activated) return activated.take_status();
+    listener = std::move(*activated);
+  }
+  if (!listener.fd) {
+    socket_path_ = DefaultSocketPath(flags_.socket_path, config_.daemon.socket_path);
+    auto bound = BindListenSocket(socket_path_, config_.daemon.socket_mode);
+    if (!bound) return bound.take_status();
+    listener = std::move(*bound);
+    unlink_socket_ = true;
+  } else {
+    socket_path_ = "(socket activation)";
+  }
+
+  if (config_.simulation()) {
+    clock_ = std::make_unique<SimClock>();
+  } else {
+    clock_ = std::make_unique<MonotonicClock>();
+  }
+  commands_ = std::make_unique<CommandQueue>(kQueueCapacity);
+  replies_ = std::make_unique<ReplyQueue>(kQueueCapacity);
+
+  ControlLoop::Options co;
+  co.rate_hz = config_.daemon.control_rate_hz;
+  co.max_speed_mps = config_.nav.max_speed_mps;
+  co.max_turn_rate_radps = config_.nav.max_turn_rate_radps;
+  co.simulation = config_.simulation();
+  co.speed_up = config_.sim.speed_up;
+  ControlLoop::Hooks hooks;
+  hooks.wake_server = [this] { server_->Wake(); };
+  control_ = std::make_unique<ControlLoop>(*clock_, co, std::move(hooks), *commands_, *replies_);
+
+  handler_ = std::make_unique<Handler>(*this);
+  CommandServer::Options so;
+  so.max_request_bytes = static_cast<size_t>(config_.daemon.max_request_bytes);
+  so.max_clients = config_.daemon.max_clients;
+  so.policy = PeerPolicy(::geteuid(), ::getegid(), config_.daemon.allowed_uids,
+                         config_.daemon.allowed_gids);
+  auto server = CommandServer::Create(std::move(listener.fd), so, handler_.get());
+  if (!server) return server.take_status();
+  server_ = std::move(*server);
+
+  if (config_.daemon.realtime) {
+    // Lock memory before the threads start so their stacks are locked too (MCL_FUTURE).
+    if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+      OMNI_WARN(kLog,
+                "realtime: mlockall refused (%s); running degraded, page faults may delay the "
+                "control loop (grant CAP_IPC_LOCK or LimitMEMLOCK=infinity)",
+                std::strerror(errno));
+      realtime_.store(kRtDegraded);
+    } else {
+      realtime_.store(kRtOn);
+    }
+  }
+
+  server_thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), "omni-server");
+    Status s = server_->Run();
+    if (!s.ok()) {
+      OMNI_ERR(kLog, "command server failed: %s", s.ToString().c_str());
+      server_failed_.store(true);
+      RequestShutdown();
+    }
+  });
+  StartControlThread();
+
+  OMNI_NOTICE(kLog, "omninavd %s: config %s, socket %s, map %s%s%s",
+              config_.simulation() ? "simulation" : "robot", config_.source_path.c_str(),
+              socket_path_.c_str(), db_path_.c_str(), config_.simulation() ? ", world " : "",
+              config_.simulation() ? config_.sim.world_path.c_str() : "");
+  return Status::Ok();
+}
+
+void Daemon::StartControlThread() {
+  const bool want_rt = config_.daemon.realtime;
+  const int prio = config_.daemon.realtime_priority;
+  control_thread_ = std::thread([this, want_rt, prio] {
+    pthread_setname_np(pthread_self(), "omni-control");
+    if (want_rt) {
+      sched_param sp{};
+      sp.sched_priority = prio;
+      const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+      if (err != 0) {
+        OMNI_WARN(kLog,
+                  "realtime: SCHED_FIFO priority %d refused (%s); the control loop runs "
+                  "degraded at normal priority (grant CAP_SYS_NICE or LimitRTPRIO=%d)",
+                  prio, std::strerror(err), prio);
+        realtime_.store(kRtDegraded);
+      } else {
+        OMNI_INFO(kLog, "realtime: control thread SCHED_FIFO priority %d", prio);
+      }
+    }
+    control_->Run();
+  });
+}
+
+const char* Daemon::realtime_name() const {
+  switch (realtime_.load()) {
+    case kRtOn:
+      return "on";
+    case kRtDegraded:
+      return "degraded";
+    default:
+      return "off";
+  }
+}
+
+std::string Daemon::StatusLine(const StateSnapshot& s) const {
+  std::string line = std::string(s.state);
+  if (s.substate[0]) line += "/" + std::string(s.substate);
+  if (s.fault[0]) line += " fault: " + std::string(s.fault);
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), " pose %.2f,%.2f,%.0fdeg", s.x_m, s.y_m,
+                s.theta_rad * 57.29577951308232);
+  line += buf;
+  if (realtime_.load() == kRtDegraded) line += " (realtime degraded)";
+  return line;
+}
+
+int Daemon::Run() {
+  // The watchdog timer ticks at half the systemd interval (or 1 s, for STATUS updates).
+  const Duration wd = notifier_.watchdog_interval();
+  const Duration tick = wd.count() > 0 ? std::min<Duration>(wd / 2, std::chrono::seconds(1))
+                                       : Duration(std::chrono::seconds(1));
+  timer_fd_.reset(::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK));
+  if (!timer_fd_) {
+    OMNI_ERR(kLog, "timerfd_create: %s", std::strerror(errno));
+    return 1;
+  }
+  itimerspec its{};
+  its.it_interval.tv_sec = tick.count() / 1000000000;
+  its.it_interval.tv_nsec = tick.count() % 1000000000;
+  its.it_value = its.it_interval;
+  ::timerfd_settime(timer_fd_.get(), 0, &its, nullptr);
+
+  // READY once the control loop has run its first cycle: the daemon answers status by then.
+  uint64_t last_cycles = 0;
+  bool ready = false;
+  std::string last_status;
+  pollfd fds[3] = {
+      {signal_fd_.get(), POLLIN, 0}, {timer_fd_.get(), POLLIN, 0}, {shutdown_fd_.get(), POLLIN, 0}};
+  bool stop = false;
+  while (!stop) {
+    if (!ready && control_->cycles() > 0) {
+      ready = true;
+      (void)notifier_.Ready();
+      OMNI_NOTICE(kLog, "ready");
+    }
+    const int n = ::poll(fds, 3, ready ? -1 : 5);
+    if (n < 0 && errno != EINTR) {
+      OMNI_ERR(kLog, "poll: %s", std::strerror(errno));
+      break;
+    }
+    if (fds[0].revents & POLLIN) {
+      signalfd_siginfo si{};
+      while (::read(signal_fd_.get(), &si, sizeof(si)) == sizeof(si)) {
+        if (si.ssi_signo == SIGHUP) {
+          auto s = control_->snapshot().read();
+          OMNI_NOTICE(kLog, "SIGHUP: %s (the config is read once at start; restart to reload)",
+                      s ? StatusLine(*s).c_str() : "starting");
+        } else {
+          OMNI_NOTICE(kLog, "%s: stopping", strsignal(static_cast<int>(si.ssi_signo)));
+          stop = true;
+        }
+      }
+    }
+    if (fds[2].revents & POLLIN) stop = true;
+    if (fds[1].revents & POLLIN) {
+      uint64_t expirations;
+      ssize_t r = ::read(timer_fd_.get(), &expirations, sizeof(expirations));
+      (void)r;
+      const uint64_t cycles = control_->cycles();
+      if (cycles > last_cycles) {
+        // Only a control loop that advanced keeps systemd's watchdog quiet.
+        if (wd.count() > 0) (void)notifier_.Watchdog();
+      } else if (ready) {
+        static LogCounter stalled;
+        if (stalled.first())
+          OMNI_ERR(kLog, "control loop stalled at cycle %llu; withholding WATCHDOG=1",
+                   static_cast<unsigned long long>(cycles));
+      }
+      last_cycles = cycles;
+      if (auto s = control_->snapshot().read()) {
+        std::string line = StatusLine(*s);
+        // Pose changes every tick while moving; report state changes promptly, pose at most
+        // every tick.
+        if (line != last_status) {
+          (void)notifier_.SetStatus(line);
+          last_status = line;
+        }
+      }
+    }
+  }
+
+  (void)notifier_.Stopping();
+  (void)notifier_.SetStatus("stopping");
+  // Order: stop accepting commands, then the control loop (which publishes zero motion last).
+  server_->Stop();
+  if (server_thread_.joinable()) server_thread_.join();
+  control_->RequestStop();
+  if (auto* sim = dynamic_cast<SimClock*>(clock_.get())) sim->shutdown();
+  if (control_thread_.joinable()) control_thread_.join();
+  if (unlink_socket_) {
+    ::unlink(socket_path_.c_str());
+    unlink_socket_ = false;
+  }
+  OMNI_NOTICE(kLog, "stopped");
+  return server_failed_.load() ? 1 : 0;
+}
+
+}  // namespace omninav
