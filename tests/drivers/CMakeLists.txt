@@ -1,2 +1,5 @@
 add_subdirectory(base)
 add_subdirectory(camera)
+add_subdirectory(can)
+add_subdirectory(motor)
+add_subdirectory(sim)
