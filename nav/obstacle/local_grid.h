@@ -29,7 +29,8 @@ struct GridParams {
   double min_obstacle_height_m = 0.06;  // below: floor (free space)
   double max_obstacle_height_m = 1.0;   // the robot's height: above it nothing is in the way
   double max_below_floor_m = 0.15;      // points further below the floor are noise, ignored
-  int min_points_per_cell = 3;          // per frame, to count as a hit
+  int min_points_per_cell = 10;         // per frame, to count as a hit (a 5 cm column of a real
+                                        // obstacle holds hundreds at 320x240-equivalent density)
   double hit_evidence = 1.0;
   double max_evidence = 4.0;
   double occupied_evidence = 0.6;  // at or above: occupied (one hit lasts ~2 s out of view)

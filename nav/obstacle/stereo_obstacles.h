@@ -25,7 +25,7 @@ struct DisparityParams {
   int min_disparity_px = 0;
   int num_disparities_px = 64;  // multiple of 16
   int block_size_px = 5;        // odd
-  int uniqueness_ratio = 10;
+  int uniqueness_ratio = 20;    // strict: low-texture floors otherwise yield false "obstacles"
   int speckle_window_px = 100;
   int speckle_range_px = 2;
   int disp12_max_diff_px = 1;

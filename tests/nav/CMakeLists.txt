@@ -11,3 +11,6 @@ omninav_add_test(test_obstacle_grid LABELS unit
 omninav_add_test(test_stereo_obstacles LABELS unit
   SOURCES obstacle/stereo_obstacles_test.cpp obstacle/aloe_test.cpp
   LIBS omninav_obstacle_stereo)
+omninav_add_test(test_obstacle_sim_stereo LABELS unit
+  SOURCES obstacle/sim_stereo_test.cpp
+  LIBS omninav_obstacle_stereo omninav_sim_world)
