@@ -11,3 +11,6 @@ add_executable(omninav-bench
 target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchmark nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav-bench)
 install(TARGETS omninav-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# map: Dijkstra planning and localization benchmarks (nav/map, nav/localization).
+target_sources(omninav-bench PRIVATE bench_plan.cpp)
+target_link_libraries(omninav-bench PRIVATE omninav_topo_graph)

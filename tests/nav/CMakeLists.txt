@@ -6,3 +6,4 @@ omninav_add_test(test_statemachine LABELS unit
 omninav_add_test(test_obstacle_grid LABELS unit
   SOURCES obstacle/path_queries_test.cpp
   LIBS omninav_obstacle_grid)
+add_subdirectory(map)
