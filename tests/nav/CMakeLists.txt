@@ -1,6 +1,7 @@
 # tests/nav
 add_subdirectory(vision)
 add_subdirectory(homing)
+add_subdirectory(map)
 omninav_add_test(test_statemachine LABELS unit
   SOURCES statemachine/transitions_test.cpp statemachine/phases_test.cpp
     statemachine/closed_loop_test.cpp
