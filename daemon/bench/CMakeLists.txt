@@ -13,3 +13,6 @@ target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchm
 omninav_target_defaults(omninav-bench)
 install(TARGETS omninav-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
+# map: Dijkstra planning and localization benchmarks (nav/map, nav/localization).
+target_sources(omninav-bench PRIVATE bench_plan.cpp)
+target_link_libraries(omninav-bench PRIVATE omninav_topo_graph)
