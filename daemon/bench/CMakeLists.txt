@@ -16,3 +16,6 @@ target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
 # map: Dijkstra planning and localization benchmarks (nav/map, nav/localization).
 target_sources(omninav-bench PRIVATE bench_plan.cpp)
 target_link_libraries(omninav-bench PRIVATE omninav_topo_graph)
+# statemachine: stereo obstacle pipeline and state-machine step cost (nav/obstacle, nav/statemachine).
+target_sources(omninav-bench PRIVATE bench_obstacle.cpp)
+target_link_libraries(omninav-bench PRIVATE omninav_obstacle_stereo omninav_statemachine)

@@ -15,3 +15,6 @@ omninav_add_test(test_stereo_obstacles LABELS unit
 omninav_add_test(test_obstacle_sim_stereo LABELS unit
   SOURCES obstacle/sim_stereo_test.cpp
   LIBS omninav_obstacle_stereo omninav_sim_world)
+omninav_add_test(test_statemachine_no_alloc LABELS unit
+  SOURCES statemachine/no_alloc_test.cpp
+  LIBS omninav_statemachine)

@@ -29,7 +29,8 @@ class Harness {
   Params p;
   Timestamp now{FromSeconds(100.0)};
   StepOutput out;
-  std::vector<Effect> effects;  // every effect since the last ClearEffects()
+  std::vector<Effect> effects;                   // every effect since the last ClearEffects()
+  void (*around_step)(bool entering) = nullptr;  // hook around sm::Step (allocation counting)
   bool freeze_odom = false, freeze_motor = false, freeze_grid = false, freeze_visual = false;
 
   const StepOutput& Step(double dt = kDt) {
@@ -38,7 +39,9 @@ class Harness {
     if (!freeze_motor) in.motor.stamp = now;
     if (!freeze_grid) in.obstacles.stamp = now;
     if (!freeze_visual) in.visual.stamp = now;
+    if (around_step) around_step(true);
     out = sm::Step(s, in, now, p);
+    if (around_step) around_step(false);
     s = out.state;
     for (const Effect& e : out.effects) effects.push_back(e);
     in.command = Command{};  // a command is consumed by one step
