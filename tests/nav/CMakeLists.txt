@@ -2,6 +2,7 @@
 add_subdirectory(vision)
 add_subdirectory(homing)
 add_subdirectory(map)
+add_subdirectory(localization)
 omninav_add_test(test_statemachine LABELS unit
   SOURCES statemachine/transitions_test.cpp statemachine/phases_test.cpp
     statemachine/closed_loop_test.cpp

@@ -1,0 +1,93 @@
+// Localizer: which map node is the robot at? The paper's rule on top of an index that scales.
+//
+// 1. Quantize the current view's SIFT descriptors with the map's VocabularyTree.
+// 2. Shortlist the `shortlist_size` nodes with the highest tf-idf similarity (BowIndex).
+// 3. Match the current features exactly against each shortlisted node (nav/vision: L2 nearest
+//    neighbour, Lowe ratio, cross-check, then geometric outlier rejection) and compute the
+//    matching ratio r = positive matches / the node's feature count (vision's MatchingRatio).
+// 4. Rank by r. Accept the best node only if r_second / r_best <= accept_ratio (0.7, the paper)
+//    and it has at least min_positive_matches positive matches; otherwise report the ranked
+//    candidates and why. With a single shortlisted node r_second is 0.
+//
+// The index only decides which nodes are matched exactly; the decision itself is the paper's.
+// Stored features are fetched through a FeatureProvider (typically MapStore::GetFeatures on the
+// localizer's own read-only connection) and kept in a small LRU cache.
+//
+// Thread-safety: one owner thread (the vision thread in the daemon). Not shared.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <list>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "drivers/base/status.h"
+#include "nav/localization/bow_index.h"
+#include "nav/localization/vocabulary.h"
+#include "nav/vision/feature_set.h"
+#include "nav/vision/matcher.h"
+#include "nav/vision/outlier_rejection.h"
+
+namespace omninav::localization {
+
+using FeatureProvider = std::function<Result<FeatureSet>(int64_t node)>;
+
+struct LocalizerOptions {
+  size_t shortlist_size = 12;
+  double accept_ratio = 0.7;      // r_second / r_best must not exceed this (paper)
+  int min_positive_matches = 12;  // below this the best node is not trusted either
+  size_t feature_cache_nodes = 128;
+  MatchOptions match;
+  RejectionOptions rejection;
+};
+
+struct Candidate {
+  int64_t node = 0;
+  double ratio = 0;  // matching ratio r
+  int positive_matches = 0;
+  float bow_score = 0;
+  double rotation_rad = 0;  // current heading minus the node's heading (from the inliers)
+};
+
+struct LocalizationResult {
+  bool accepted = false;
+  int64_t node = 0;  // the accepted node (0 when not accepted)
+  double rotation_rad = 0;
+  double second_over_best = 0;        // r_second / r_best (0 when r_best is 0)
+  std::vector<Candidate> candidates;  // ranked by ratio, best first
+  std::string reason;
+  // Where the time went, ms.
+  double quantize_ms = 0, shortlist_ms = 0, fetch_ms = 0, match_ms = 0;
+};
+
+class Localizer {
+ public:
+  Localizer(VocabularyTree vocabulary, FeatureProvider provider, LocalizerOptions options = {});
+
+  // Indexes a node from its features (returns the words, for MapStore::PutNodeWords).
+  std::vector<uint32_t> AddNode(int64_t node, const FeatureSet& features);
+  // Indexes a node from words stored earlier (map open: no descriptors read).
+  void AddNodeWords(int64_t node, const std::vector<uint32_t>& words);
+  void RemoveNode(int64_t node);
+  size_t size() const { return index_.size(); }
+
+  // EINVAL for a malformed FeatureSet; otherwise a result (accepted or not, with the reason).
+  Result<LocalizationResult> Localize(const FeatureSet& current);
+
+  const VocabularyTree& vocabulary() const { return vocabulary_; }
+  const LocalizerOptions& options() const { return options_; }
+
+ private:
+  Result<const FeatureSet*> Fetch(int64_t node);
+
+  VocabularyTree vocabulary_;
+  FeatureProvider provider_;
+  LocalizerOptions options_;
+  BowIndex index_;
+  std::list<std::pair<int64_t, FeatureSet>> lru_;
+  std::unordered_map<int64_t, std::list<std::pair<int64_t, FeatureSet>>::iterator> cache_;
+};
+
+}  // namespace omninav::localization

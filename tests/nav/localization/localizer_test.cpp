@@ -1,0 +1,252 @@
+#include "nav/localization/localizer.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include <map>
+#include <random>
+#include <set>
+
+#include "nav/localization/bow_index.h"
+#include "nav/localization/map_index.h"
+#include "nav/localization/vocabulary.h"
+#include "tests/storage/test_util.h"
+
+namespace omninav::localization {
+namespace {
+
+// A place: `n` features with SIFT-like descriptors drawn from a pool of "landmark" descriptors
+// (so places share some appearance, as real rooms do) plus its own.
+FeatureSet Place(uint32_t seed, int n, const cv::Mat& shared_pool) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  FeatureSet fs;
+  fs.panorama_width_px = 720;
+  fs.panorama_height_px = 180;
+  fs.descriptors.create(n, 128, CV_32F);
+  for (int i = 0; i < n; ++i) {
+    Feature f;
+    f.bearing_rad = 6.28f * u(rng) - 3.14f;
+    f.elevation_rad = 0.2f * u(rng);
+    f.scale = 2 + 4 * u(rng);
+    f.octave = 1;
+    fs.features.push_back(f);
+    if (i % 4 == 0) {  // a quarter comes from the shared pool
+      shared_pool.row(static_cast<int>(rng() % static_cast<unsigned>(shared_pool.rows)))
+          .copyTo(fs.descriptors.row(i));
+    } else {
+      for (int k = 0; k < 128; ++k)
+        fs.descriptors.at<float>(i, k) =
+            static_cast<float>(static_cast<int>(u(rng) * u(rng) * 120));
+    }
+  }
+  return fs;
+}
+
+// The same place seen again: each descriptor perturbed, a fifth of the features missing,
+// the robot turned by `turn_rad` (every bearing shifts by -turn).
+FeatureSet SeenAgain(const FeatureSet& p, uint32_t seed, float turn_rad) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.f, 4.f);
+  FeatureSet q;
+  q.panorama_width_px = p.panorama_width_px;
+  q.panorama_height_px = p.panorama_height_px;
+  std::vector<cv::Mat> rows;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (rng() % 5 == 0) continue;
+    Feature f = p.features[i];
+    f.bearing_rad -= turn_rad;
+    if (f.bearing_rad <= -3.14159265f) f.bearing_rad += 6.2831853f;
+    q.features.push_back(f);
+    cv::Mat r = p.descriptors.row(static_cast<int>(i)).clone();
+    for (int k = 0; k < 128; ++k) r.at<float>(k) = std::max(0.f, r.at<float>(k) + noise(rng));
+    rows.push_back(r);
+  }
+  cv::vconcat(rows, q.descriptors);
+  return q;
+}
+
+class LocalizerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    pool_.create(200, 128, CV_32F);
+    cv::RNG rng(3);
+    rng.fill(pool_, cv::RNG::UNIFORM, 0, 100);
+    for (uint32_t i = 1; i <= 60; ++i) places_[i] = Place(i, 150, pool_);
+    std::vector<cv::Mat> all;
+    for (auto& [id, p] : places_) all.push_back(p.descriptors);
+    cv::Mat train;
+    cv::vconcat(all, train);
+    auto v = VocabularyTree::Train(train, {.branching = 8, .depth = 3});
+    ASSERT_TRUE(v.ok()) << v.status().ToString();
+    vocab_ = std::move(*v);
+  }
+  Localizer Make(LocalizerOptions o = {}) {
+    Localizer loc(
+        vocab_,
+        [this](int64_t id) -> Result<FeatureSet> {
+          ++fetches_;
+          auto it = places_.find(static_cast<uint32_t>(id));
+          if (it == places_.end()) return Status(ENOENT, "no node");
+          return it->second;
+        },
+        o);
+    for (auto& [id, p] : places_) loc.AddNode(id, p);
+    return loc;
+  }
+  cv::Mat pool_;
+  std::map<uint32_t, FeatureSet> places_;
+  VocabularyTree vocab_;
+  int fetches_ = 0;
+};
+
+TEST_F(LocalizerTest, AcceptsTheRightPlaceEvenAfterATurn) {
+  Localizer loc = Make();
+  for (uint32_t id : {3u, 17u, 42u, 60u}) {
+    auto r = loc.Localize(SeenAgain(places_[id], id * 7, 1.0f));
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_TRUE(r->accepted) << r->reason;
+    EXPECT_EQ(r->node, id);
+    EXPECT_NEAR(r->rotation_rad, 1.0, 0.1);
+    ASSERT_GE(r->candidates.size(), 2u);
+    EXPECT_EQ(r->candidates[0].node, id);
+    EXPECT_LE(r->second_over_best, 0.7);
+    EXPECT_GE(r->candidates[0].ratio, r->candidates[1].ratio);
+    EXPECT_NE(r->reason.find("accepted"), std::string::npos);
+  }
+}
+
+TEST_F(LocalizerTest, TwoIdenticalPlacesAreAmbiguousNotGuessed) {
+  places_[61] = places_[5];  // a second node that looks exactly like node 5
+  Localizer loc = Make();
+  auto r = loc.Localize(SeenAgain(places_[5], 99, 0.0f));
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->accepted);
+  EXPECT_EQ(r->node, 0);
+  EXPECT_NE(r->reason.find("ambiguous"), std::string::npos) << r->reason;
+  ASSERT_GE(r->candidates.size(), 2u);
+  std::set<int64_t> top2 = {r->candidates[0].node, r->candidates[1].node};
+  EXPECT_EQ(top2, (std::set<int64_t>{5, 61}));
+  EXPECT_GT(r->second_over_best, 0.7);
+}
+
+TEST_F(LocalizerTest, AnUnknownPlaceIsNotAccepted) {
+  Localizer loc = Make();
+  auto r = loc.Localize(Place(5000, 150, pool_));
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->accepted) << r->reason;
+}
+
+TEST_F(LocalizerTest, EmptyInputsAndRemovals) {
+  Localizer loc = Make();
+  auto empty = loc.Localize(FeatureSet{});
+  ASSERT_TRUE(empty.ok());
+  EXPECT_FALSE(empty->accepted);
+  EXPECT_EQ(empty->reason, "no features in the current view");
+  FeatureSet bad = places_[1];
+  bad.descriptors = bad.descriptors.colRange(0, 64).clone();
+  EXPECT_EQ(loc.Localize(bad).status().code(), EINVAL);
+  loc.RemoveNode(9);
+  auto r = loc.Localize(SeenAgain(places_[9], 1, 0.f));
+  ASSERT_TRUE(r.ok());
+  for (const auto& c : r->candidates) EXPECT_NE(c.node, 9);
+  EXPECT_FALSE(r->accepted && r->node == 9);
+  Localizer none(vocab_, [](int64_t) -> Result<FeatureSet> { return FeatureSet{}; });
+  EXPECT_EQ(none.Localize(places_[1])->reason, "the map has no indexed nodes");
+}
+
+TEST_F(LocalizerTest, OnlyTheShortlistIsMatchedExactly) {
+  LocalizerOptions o;
+  o.shortlist_size = 5;
+  Localizer loc = Make(o);
+  fetches_ = 0;
+  auto r = loc.Localize(SeenAgain(places_[20], 3, 0.3f));
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->candidates.size(), 5u);
+  EXPECT_EQ(fetches_, 5);
+  EXPECT_EQ(r->node, 20);
+  fetches_ = 0;
+  (void)loc.Localize(SeenAgain(places_[20], 4, 0.3f));
+  EXPECT_LT(fetches_, 5);  // cached
+}
+
+TEST(Vocabulary, SerializeRoundTripAndRejectsDamage) {
+  cv::Mat train(500, 128, CV_32F);
+  cv::RNG(1).fill(train, cv::RNG::UNIFORM, 0, 255);
+  auto v = VocabularyTree::Train(train, {.branching = 5, .depth = 2});
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(v->num_words(), 25u);
+  auto blob = v->Serialize();
+  auto back = VocabularyTree::Deserialize(blob);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  for (int i = 0; i < 50; ++i)
+    EXPECT_EQ(back->Quantize(train.ptr<float>(i)), v->Quantize(train.ptr<float>(i)));
+  auto cut = blob;
+  cut.resize(cut.size() - 4);
+  EXPECT_EQ(VocabularyTree::Deserialize(cut).status().code(), EILSEQ);
+  auto bad = blob;
+  bad[0] ^= 0xff;
+  EXPECT_FALSE(VocabularyTree::Deserialize(bad).ok());
+  EXPECT_FALSE(VocabularyTree::Train(train.colRange(0, 64), {}).ok());
+}
+
+TEST(BowIndex, RanksBySharedRareWords) {
+  BowIndex idx(10);
+  idx.Add(1, {0, 1, 2, 3});
+  idx.Add(2, {0, 1, 4, 5});
+  idx.Add(3, {0, 6, 7, 8});
+  auto s = idx.Query({0, 1, 4}, 2);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0].node, 2);
+  EXPECT_EQ(s[1].node, 1);
+  EXPECT_GT(s[0].score, s[1].score);
+  EXPECT_TRUE(idx.Query({0}, 3).empty());  // word 0 is in every node (idf 0): uninformative
+  idx.Remove(2);
+  EXPECT_TRUE(idx.Query({4, 5}, 3).empty());
+}
+
+TEST(MapIndex, BuildStoreAndReopenReadyToLocalize) {
+  storage::testing::TempDir dir;
+  const std::string path = dir.file("map.db");
+  cv::Mat pool(200, 128, CV_32F);
+  cv::RNG(3).fill(pool, cv::RNG::UNIFORM, 0, 100);
+  std::map<int64_t, FeatureSet> placed;
+  {
+    auto store = storage::MapStore::Open(path, {.create_if_missing = true});
+    ASSERT_TRUE(store.ok());
+    EXPECT_EQ(LoadLocalizer(*store, nullptr).status().code(), ENODATA);
+    for (uint32_t i = 1; i <= 30; ++i) {
+      storage::NodeRecord n;
+      n.features = Place(i, 120, pool);
+      placed[*store->AddNode(n)] = n.features;
+    }
+    auto rep = BuildMapIndex(*store, {.vocabulary = {.branching = 6, .depth = 3}});
+    ASSERT_TRUE(rep.ok()) << rep.status().ToString();
+    EXPECT_TRUE(rep->trained);
+    EXPECT_EQ(rep->nodes_indexed, 30u);
+    // A node added later gets its words at the next build without retraining.
+    storage::NodeRecord late;
+    late.features = Place(77, 120, pool);
+    placed[*store->AddNode(late)] = late.features;
+    auto rep2 = BuildMapIndex(*store);
+    ASSERT_TRUE(rep2.ok());
+    EXPECT_FALSE(rep2->trained);
+    EXPECT_EQ(rep2->nodes_indexed, 1u);
+  }
+  auto store = storage::MapStore::Open(path, {.read_only = true});
+  ASSERT_TRUE(store.ok());
+  auto reader = storage::MapStore::Open(path, {.read_only = true});
+  ASSERT_TRUE(reader.ok());
+  auto loc = LoadLocalizer(*store, [&](int64_t id) { return reader->GetFeatures(id); });
+  ASSERT_TRUE(loc.ok()) << loc.status().ToString();
+  EXPECT_EQ(loc->size(), 31u);
+  const int64_t target = placed.rbegin()->first;
+  auto r = loc->Localize(SeenAgain(placed[target], 5, -0.5f));
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->accepted) << r->reason;
+  EXPECT_EQ(r->node, target);
+}
+
+}  // namespace
+}  // namespace omninav::localization
