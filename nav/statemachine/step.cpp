@@ -629,8 +629,11 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
     }
     return {};
   }
-  return Eq4Command(v.home_vx, v.home_vy, p_.eq4_k_alpha, p_.eq4_K_alpha_per_s,
-                    p_.homing_speed_gain, p_.homing_max_speed_mps, p_.max_turn_radps);
+  const Twist cmd = Eq4Command(v.home_vx, v.home_vy, p_.eq4_k_alpha, p_.eq4_K_alpha_per_s,
+                               p_.homing_speed_gain, p_.homing_max_speed_mps, p_.max_turn_radps);
+  // Homing is driven by the camera, but it must not run into someone who stepped in the way:
+  // the grid still limits the speed when it is fresh (homing does not wait for it otherwise).
+  return grid_fresh_ ? ConstrainByGrid(cmd) : cmd;
 }
 
 void Stepper::Finish(Twist cmd, const State& prev) {

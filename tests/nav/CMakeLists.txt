@@ -18,3 +18,6 @@ omninav_add_test(test_obstacle_sim_stereo LABELS unit
 omninav_add_test(test_statemachine_no_alloc LABELS unit
   SOURCES statemachine/no_alloc_test.cpp
   LIBS omninav_statemachine)
+omninav_add_test(test_statemachine_stereo_loop LABELS sim
+  SOURCES statemachine/stereo_closed_loop_test.cpp
+  LIBS omninav_statemachine omninav_obstacle_stereo omninav_sim_world)

@@ -369,3 +369,27 @@ TEST(PhasesTest, PanFollowsTheCommandedMotion) {
 
 }  // namespace
 }  // namespace omninav::sm
+
+namespace omninav::sm {
+namespace {
+
+TEST(PhasesTest, HomingSlowsForAnObstacleInTheWay) {
+  testing::Harness h;
+  h.ToPoseStabilization();
+  h.SeeNode(2, 80, 0.5, 0.4, 0.0);
+  h.Steps(30);
+  const double free_v = h.out.wheels.v_mps;
+  ASSERT_GT(free_v, 0);
+  h.in.odom.pose = Pose2{0, 0, 0};  // the harness's wall is placed relative to the origin
+  h.PutWallAhead(0.3);              // someone steps right in front
+  h.Step();
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_EQ(h.s.hold, Reason::kObstacleBlocked);
+  EXPECT_EQ(h.s.phase, Phase::kPoseStabilization);  // homing waits, it does not contour-follow
+  h.ClearGrid();
+  h.Steps(30);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+}
+
+}  // namespace
+}  // namespace omninav::sm
