@@ -1,6 +1,8 @@
 # tests/nav
 add_subdirectory(vision)
 add_subdirectory(homing)
+add_subdirectory(map)
+add_subdirectory(localization)
 omninav_add_test(test_statemachine LABELS unit
   SOURCES statemachine/transitions_test.cpp statemachine/phases_test.cpp
     statemachine/closed_loop_test.cpp
@@ -11,3 +13,12 @@ omninav_add_test(test_obstacle_grid LABELS unit
 omninav_add_test(test_stereo_obstacles LABELS unit
   SOURCES obstacle/stereo_obstacles_test.cpp obstacle/aloe_test.cpp
   LIBS omninav_obstacle_stereo)
+omninav_add_test(test_obstacle_sim_stereo LABELS unit
+  SOURCES obstacle/sim_stereo_test.cpp
+  LIBS omninav_obstacle_stereo omninav_sim_world)
+omninav_add_test(test_statemachine_no_alloc LABELS unit
+  SOURCES statemachine/no_alloc_test.cpp
+  LIBS omninav_statemachine)
+omninav_add_test(test_statemachine_stereo_loop LABELS sim
+  SOURCES statemachine/stereo_closed_loop_test.cpp
+  LIBS omninav_statemachine omninav_obstacle_stereo omninav_sim_world)
