@@ -86,7 +86,15 @@ std::string FormatStatus(const json& s) {
                   score >= 0 ? Scalar(json(score)).c_str() : "-");
     out += buf;
   }
-  if (!s.value("fault", "").empty()) out += "fault     " + s.value("fault", "") + "\n";
+  if (!s.value("reason", "").empty()) out += "reason    " + s.value("reason", "") + "\n";
+  if (s.contains("truth")) {
+    const json& t = s["truth"];
+    std::snprintf(buf, sizeof(buf),
+                  "truth     x %.3f m  y %.3f m  heading %.1f deg  collisions %d\n",
+                  t.value("x_m", 0.0), t.value("y_m", 0.0),
+                  t.value("theta_rad", 0.0) * 57.29577951308232, t.value("collisions", 0));
+    out += buf;
+  }
   const json ctl = s.value("control", json::object());
   std::snprintf(buf, sizeof(buf),
                 "daemon    %s, t %.1f s, control %.0f Hz (realtime %s, %llu overruns)\n",

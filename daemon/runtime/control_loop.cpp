@@ -10,15 +10,20 @@ namespace {
 constexpr const char* kLog = "control";
 using protocol::Command;
 using protocol::ErrorCode;
+
+double WrapAngle(double a) {
+  return std::remainder(a, 2.0 * 3.14159265358979323846);
+}
 }  // namespace
 
 ControlLoop::ControlLoop(Clock& clock, Options options, Hooks hooks, CommandQueue& commands,
-                         ReplyQueue& replies)
+                         ReplyQueue& replies, MotionBackend* motion)
     : clock_(clock),
       options_(options),
       hooks_(std::move(hooks)),
       commands_(commands),
       replies_(replies),
+      motion_(motion),
       lateness_(std::max<size_t>(options.timing_samples, 1)),
       period_(std::max<size_t>(options.timing_samples, 1)) {
   CopyText(state_.state, "READY");
@@ -42,6 +47,9 @@ void ControlLoop::Run() {
   while (!stop_.load(std::memory_order_acquire)) {
     deadline += period;
     if (sim) {
+      // The stepper: the simulated drives, bus and plant advance to the cycle's time, and the
+      // clock with them (every other simulated thread sleeps on this clock).
+      if (motion_) motion_->Advance(deadline);
       sim->advance_to(deadline);
       if (options_.speed_up > 0) {
         const auto sim_elapsed = deadline - sim_start;
@@ -56,7 +64,6 @@ void ControlLoop::Run() {
     }
     const Timestamp now = clock_.now();
     const Timestamp wake = wall.now();
-    // Timing statistics (real time only means something for the monotonic clock).
     const Duration late = sim ? Duration(0) : now - deadline;
     lateness_[timing_count_ % lateness_.size()] =
         static_cast<float>(std::chrono::duration<double, std::micro>(late).count());
@@ -72,8 +79,6 @@ void ControlLoop::Run() {
       deadline = now;
     }
 
-    ControlCommand c;
-    while (commands_.try_dequeue(c)) HandleCommand(c, now);
     Step(now);
     Publish(now);
     if (replies_pending_ && hooks_.wake_server) {
@@ -81,31 +86,40 @@ void ControlLoop::Run() {
       replies_pending_ = false;
     }
   }
-  // Fail-safe on the way out: zero motion.
+  // Fail-safe on the way out: zero motion, then the drives are quick-stopped and disabled.
+  const Timestamp end = clock_.now();
+  if (motion_) {
+    motion_->Command(0, 0, end);
+    motion_->Shutdown(end);
+  }
   WheelCommand stop{};
-  stop.stamp = clock_.now();
+  stop.stamp = end;
   stop.cycle = cycles_.load(std::memory_order_relaxed);
   wheel_.write(stop);
   CopyText(state_.state, "STOPPED");
   state_.substate[0] = '\0';
   state_.v_mps = state_.w_radps = 0;
   snapshot_.write(state_);
+  // Replies still owed (node_add waiting for storage) are answered so no client hangs.
+  for (auto& d : deferred_)
+    if (d.request_id) Reply(d.token, false, ErrorCode::kShuttingDown, "omninavd is stopping");
+  if (replies_pending_ && hooks_.wake_server) hooks_.wake_server();
   OMNI_INFO(kLog, "control loop stopped after %llu cycles (%llu overruns)",
             static_cast<unsigned long long>(cycles_.load()),
             static_cast<unsigned long long>(state_.overruns));
 }
 
-void ControlLoop::Reply(const ControlCommand& c, bool ok, ErrorCode code, const char* message,
+void ControlLoop::Reply(uint64_t token, bool ok, ErrorCode code, const char* message,
                         int64_t node) {
   ControlReply r;
-  r.token = c.token;
+  r.token = token;
   r.ok = ok;
   r.code = code;
   CopyText(r.message, message);
   r.node_id = node;
+  r.goal_seq = state_.goal_seq;
   // The reply queue is sized like the command queue, so it cannot be full while the command
-  // was accepted; if it ever is, the server times the request out rather than this thread
-  // allocating.
+  // was accepted; if it ever is, the client times out rather than this thread allocating.
   if (!replies_.try_enqueue(r)) {
     static LogCounter lost;
     if (lost.first()) OMNI_ERR(kLog, "reply queue full; a client will time out");
@@ -113,58 +127,138 @@ void ControlLoop::Reply(const ControlCommand& c, bool ok, ErrorCode code, const 
   replies_pending_ = true;
 }
 
-void ControlLoop::HandleCommand(const ControlCommand& c, Timestamp now) {
-  // Any command ends teleoperation (fail-safe: the robot never keeps driving on a stale order).
-  const bool was_driving = drive_until_ > now;
-  drive_until_ = Timestamp{0};
-  drive_v_ = drive_w_ = 0;
-  switch (c.command) {
+sm::Command ControlLoop::NextCommand(ControlCommand* taken) {
+  sm::Command c;
+  taken->token = 0;
+  if (!commands_.try_dequeue(*taken)) return c;
+  c.id = static_cast<uint32_t>(taken->token);
+  switch (taken->command) {
     case Command::kStop:
-      CopyText(state_.state, "READY");
-      state_.substate[0] = '\0';
-      if (state_.goal_outcome[0] && std::string_view(state_.goal_outcome) == "active")
-        CopyText(state_.goal_outcome, "cancelled");
-      Reply(c, true, ErrorCode::kInternal,
-            was_driving ? "stopped (teleoperation ended)" : "stopped");
-      return;
-    case Command::kDrive: {
-      const std::string_view st(state_.state);
-      if (st != "READY" && st != "MAPPING") {
-        Reply(c, false, ErrorCode::kNotAllowed, "drive is for teleoperation in READY or MAPPING");
-        return;
+      c.kind = sm::CommandKind::kStop;
+      break;
+    case Command::kMapStart:
+      c.kind = sm::CommandKind::kStartMapping;
+      if (taken->node_id >= 0) {
+        c.from_existing = true;
+        c.node = static_cast<uint32_t>(taken->node_id);
+        c.node_pose.x_m = taken->node_x_m;
+        c.node_pose.y_m = taken->node_y_m;
+        c.node_pose.theta_rad = taken->node_theta_rad;
       }
-      if (std::fabs(c.v_mps) > options_.max_speed_mps ||
-          std::fabs(c.w_radps) > options_.max_turn_rate_radps) {
-        Reply(c, false, ErrorCode::kBadArgument,
+      break;
+    case Command::kNodeAdd:
+      c.kind = sm::CommandKind::kAddNode;
+      break;
+    case Command::kMapStop:
+      c.kind = sm::CommandKind::kStopMapping;
+      break;
+    case Command::kLocalize:
+      c.kind = sm::CommandKind::kLocalize;
+      break;
+    case Command::kGoto:
+      c.kind = sm::CommandKind::kGoto;
+      c.node = static_cast<uint32_t>(taken->node_id);
+      break;
+    case Command::kDrive:
+      if (std::fabs(taken->v_mps) > options_.params.max_speed_mps ||
+          std::fabs(taken->w_radps) > options_.params.max_turn_radps) {
+        Reply(taken->token, false, ErrorCode::kBadArgument,
               "above the configured [nav] max_speed_mps / max_turn_rate_radps");
-        return;
+        taken->token = 0;
+        return sm::Command{};
       }
-      drive_v_ = c.v_mps;
-      drive_w_ = c.w_radps;
-      drive_until_ = now + FromSeconds(c.duration_s);
-      Reply(c, true, ErrorCode::kInternal, "driving");
-      return;
-    }
+      c.kind = sm::CommandKind::kDrive;
+      c.drive_v_mps = taken->v_mps;
+      c.drive_w_radps = taken->w_radps;
+      c.drive_duration_s = taken->duration_s;
+      break;
     default:
-      Reply(c, false, ErrorCode::kUnavailable,
-            "this omninavd has no navigation module for that command yet");
-      return;
+      Reply(taken->token, false, ErrorCode::kInternal, "not a control command");
+      taken->token = 0;
+      return sm::Command{};
   }
+  return c;
 }
 
 void ControlLoop::Step(Timestamp now) {
-  if (drive_until_ > now) {
-    state_.v_mps = drive_v_;
-    state_.w_radps = drive_w_;
-  } else {
-    state_.v_mps = state_.w_radps = 0;
+  sm::Inputs in{};
+  if (motion_) {
+    in.odom = motion_->odometry();
+    in.motor = motion_->motor();
   }
-  if (auto odo = odometry_.read()) {
-    state_.x_m = odo->x_m;
-    state_.y_m = odo->y_m;
-    state_.theta_rad = odo->theta_rad;
-    state_.pose_valid = true;
+  ControlCommand taken;
+  in.command = NextCommand(&taken);
+  const sm::StepOutput out = sm::Step(sm_, in, now, options_.params);
+  sm_ = out.state;
+  if (motion_) motion_->Command(out.wheels.v_mps, out.wheels.w_radps, now);
+  state_.v_mps = out.wheels.v_mps;
+  state_.w_radps = out.wheels.w_radps;
+  if (in.odom.valid) last_odom_ = in.odom;
+  HandleEffects(out, taken.token ? &taken : nullptr, now);
+}
+
+void ControlLoop::HandleEffects(const sm::StepOutput& out, const ControlCommand* taken,
+                                Timestamp now) {
+  (void)now;
+  bool rejected = false;
+  sm::Reason reject_reason = sm::Reason::kNone;
+  for (const sm::Effect& e : out.effects) {
+    switch (e.event) {
+      case sm::Event::kCommandRejected:
+        if (taken && e.command_id == static_cast<uint32_t>(taken->token)) {
+          rejected = true;
+          reject_reason = e.reason;
+        }
+        break;
+      case sm::Event::kGoalReached:
+        CopyText(state_.goal_outcome, "reached");
+        break;
+      case sm::Event::kHomingFailed:
+        break;
+      case sm::Event::kModeChanged:
+        OMNI_INFO(kLog, "mode %s%s%s (%s)", sm::ModeName(e.mode),
+                  e.phase != sm::Phase::kNone ? "/" : "", sm::PhaseName(e.phase),
+                  sm::ReasonName(e.reason));
+        break;
+      case sm::Event::kPhaseChanged:
+        OMNI_INFO(kLog, "phase %s", sm::PhaseName(e.phase));
+        break;
+      default:
+        break;
+    }
+    if (e.kind == sm::EffectKind::kStoreNode || e.kind == sm::EffectKind::kLocalize ||
+        e.kind == sm::EffectKind::kPlanRoute) {
+      // Storage, localization and planning are not wired into this daemon yet: the answer is
+      // an honest failure, so the state machine leaves the waiting state through its timeouts
+      // and the client hears why.
+      static LogCounter unwired;
+      if (unwired.first())
+        OMNI_WARN(kLog, "map storage / localization / planning are not wired in yet");
+    }
   }
+  if (!taken) return;
+  if (rejected) {
+    char msg[128];
+    std::snprintf(msg, sizeof(msg), "%s refused in %s%s%s (%s)",
+                  protocol::CommandName(taken->command), sm::ModeName(out.state.mode),
+                  out.state.phase != sm::Phase::kNone ? "/" : "", sm::PhaseName(out.state.phase),
+                  sm::ReasonName(reject_reason));
+    Reply(taken->token, false, ErrorCode::kNotAllowed, msg);
+    return;
+  }
+  if (taken->command == Command::kGoto) {
+    ++state_.goal_seq;
+    CopyText(state_.goal_outcome, "active");
+    state_.goal_node = taken->node_id;
+  }
+  if (taken->command == Command::kStop && std::string_view(state_.goal_outcome) == "active")
+    CopyText(state_.goal_outcome, "cancelled");
+  char msg[96];
+  std::snprintf(msg, sizeof(msg), "%s: %s%s%s", protocol::CommandName(taken->command),
+                sm::ModeName(out.state.mode), out.state.phase != sm::Phase::kNone ? "/" : "",
+                sm::PhaseName(out.state.phase));
+  Reply(taken->token, true, ErrorCode::kInternal, msg,
+        taken->command == Command::kGoto ? taken->node_id : -1);
 }
 
 void ControlLoop::Publish(Timestamp now) {
@@ -175,6 +269,37 @@ void ControlLoop::Publish(Timestamp now) {
   w.stamp = now;
   w.cycle = cycle;
   wheel_.write(w);
+
+  CopyText(state_.state, sm::ModeName(sm_.mode));
+  CopyText(state_.substate, sm::PhaseName(sm_.phase));
+  if (last_odom_.valid) {
+    const sm::Pose2 p = sm_.map_pose_known ? sm::MapPose(sm_, last_odom_.pose) : last_odom_.pose;
+    state_.x_m = p.x_m;
+    state_.y_m = p.y_m;
+    state_.theta_rad = WrapAngle(p.theta_rad);
+    state_.pose_valid = true;
+  }
+  state_.current_node = sm_.current_node == sm::kNoNode ? -1 : int64_t{sm_.current_node};
+  if (sm_.has_goal) state_.goal_node = sm_.goal_node;
+  if (std::string_view(state_.goal_outcome) == "active" && sm_.mode != sm::Mode::kNavigating &&
+      sm_.mode != sm::Mode::kLocalizing)
+    CopyText(state_.goal_outcome, sm_.reason == sm::Reason::kGoalReached ? "reached" : "failed");
+  state_.route_edges_left =
+      sm_.mode == sm::Mode::kNavigating ? std::max(0, int{sm_.route.num_legs} - sm_.leg_index) : 0;
+  state_.progress =
+      sm_.route.num_legs
+          ? std::clamp(static_cast<double>(sm_.leg_index) / sm_.route.num_legs, 0.0, 1.0)
+          : 0.0;
+  const sm::Reason why = sm_.hold != sm::Reason::kNone ? sm_.hold : sm_.reason;
+  CopyText(state_.fault, sm::ReasonName(why));
+  if (motion_) {
+    const TruthSample t = motion_->truth();
+    state_.truth_valid = t.valid;
+    state_.truth_x_m = t.x_m;
+    state_.truth_y_m = t.y_m;
+    state_.truth_theta_rad = WrapAngle(t.theta_rad);
+    state_.collisions = t.collisions;
+  }
   state_.cycle = cycle;
   state_.stamp = now;
   snapshot_.write(state_);

@@ -22,14 +22,18 @@
 // queues' producer/consumer ends as documented on each member.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
 #include <vector>
 
 #include "daemon/runtime/mailboxes.h"
+#include "daemon/runtime/motion.h"
 #include "drivers/base/clock.h"
 #include "drivers/base/latest.h"
+#include "nav/statemachine/params.h"
+#include "nav/statemachine/step.h"
 #include "readerwriterqueue.h"
 
 namespace omninav {
@@ -40,13 +44,6 @@ struct WheelCommand {
   double w_radps;
   Timestamp stamp;  // control-clock time it was computed; stale commands are zeroed
   uint64_t cycle;
-};
-
-// Odometry as the CAN thread publishes it (integrated pose from the wheel encoders).
-struct OdometrySample {
-  double x_m, y_m, theta_rad;
-  double v_mps, w_radps;
-  Timestamp stamp;
 };
 
 using CommandQueue = moodycamel::ReaderWriterQueue<ControlCommand>;
@@ -62,6 +59,7 @@ class ControlLoop {
     bool simulation = false;
     double speed_up = 0.0;  // simulated s per wall s; 0 = unpaced
     size_t timing_samples = 1 << 16;
+    sm::Params params;
   };
 
   // Hooks the daemon wires to the other threads. All are called on the control thread.
@@ -73,8 +71,9 @@ class ControlLoop {
     std::function<void(Timestamp)> before_step;
   };
 
+  // `motion` (may be null: no drives, the wheels are held) must outlive the loop.
   ControlLoop(Clock& clock, Options options, Hooks hooks, CommandQueue& commands,
-              ReplyQueue& replies);
+              ReplyQueue& replies, MotionBackend* motion);
 
   // Runs until RequestStop(). Publishes a zero wheel command on the way out.
   void Run();
@@ -83,7 +82,6 @@ class ControlLoop {
   // Any thread.
   const Latest<StateSnapshot>& snapshot() const { return snapshot_; }
   const Latest<WheelCommand>& wheel_command() const { return wheel_; }
-  Latest<OdometrySample>& odometry_input() { return odometry_; }
   uint64_t cycles() const { return cycles_.load(std::memory_order_acquire); }
 
   // After Run() returned: lateness of each cycle's wake-up behind its deadline, in µs, and the
@@ -92,10 +90,12 @@ class ControlLoop {
   std::vector<float> period_us() const;
 
  private:
-  void HandleCommand(const ControlCommand& c, Timestamp now);
-  void Reply(const ControlCommand& c, bool ok, protocol::ErrorCode code, const char* message,
+  // Turns the next queued user command into the state machine's Command (one per cycle).
+  sm::Command NextCommand(ControlCommand* taken);
+  void Reply(uint64_t token, bool ok, protocol::ErrorCode code, const char* message,
              int64_t node = -1);
   void Step(Timestamp now);
+  void HandleEffects(const sm::StepOutput& out, const ControlCommand* taken, Timestamp now);
   void Publish(Timestamp now);
 
   Clock& clock_;
@@ -107,13 +107,19 @@ class ControlLoop {
   std::atomic<uint64_t> cycles_{0};
   Latest<StateSnapshot> snapshot_;
   Latest<WheelCommand> wheel_;
-  Latest<OdometrySample> odometry_;
 
   // Control-thread state.
+  MotionBackend* motion_;
+  sm::State sm_{};
+  sm::OdometryInput last_odom_{};
   StateSnapshot state_{};
-  Timestamp drive_until_{0};
-  double drive_v_ = 0, drive_w_ = 0;
   bool replies_pending_ = false;
+  // Replies that wait for a later answer (node_add waits for storage), by request id.
+  struct Deferred {
+    uint32_t request_id;
+    uint64_t token;
+  };
+  std::array<Deferred, 16> deferred_{};
   std::vector<float> lateness_, period_;
   size_t timing_count_ = 0;
 };

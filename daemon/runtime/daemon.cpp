@@ -15,6 +15,7 @@
 #include <deque>
 #include <map>
 
+#include "daemon/runtime/sim_robot.h"
 #include "drivers/base/log.h"
 
 namespace omninav {
@@ -37,7 +38,12 @@ json SnapshotJson(const StateSnapshot& s, bool simulation, const char* realtime,
   j["score"] = s.score;
   j["progress"] = s.progress;
   j["route_edges_left"] = s.route_edges_left;
-  j["fault"] = s.fault;
+  j["reason"] = s.fault;
+  if (s.truth_valid)
+    j["truth"] = {{"x_m", s.truth_x_m},
+                  {"y_m", s.truth_y_m},
+                  {"theta_rad", s.truth_theta_rad},
+                  {"collisions", s.collisions}};
   j["mode"] = simulation ? "simulation" : "robot";
   j["time_s"] = ToSeconds(s.stamp);
   j["control"] = {{"cycle", s.cycle},
@@ -50,6 +56,27 @@ json SnapshotJson(const StateSnapshot& s, bool simulation, const char* realtime,
 }
 
 }  // namespace
+
+sm::Params ParamsFromConfig(const Config& c) {
+  sm::Params p;
+  const NavConfig& n = c.nav;
+  p.max_speed_mps = n.max_speed_mps;
+  p.max_turn_radps = n.max_turn_rate_radps;
+  p.align_tolerance_rad = n.align_tolerance_rad;
+  p.gp_arrival_bound_m = n.odometry_bound_m;
+  p.gp_switch_min_matches = n.min_positive_matches;
+  p.obstacle_stop_distance_m = n.obstacle_stop_distance_m;
+  p.contour_follow_timeout_s = n.obstacle_follow_s;
+  p.eq4_k_alpha = n.k_alpha;
+  p.eq4_K_alpha_per_s = n.gain_alpha;
+  p.homing_done_enter_error = n.homing_error_enter;
+  p.homing_done_exit_error = n.homing_error_exit;
+  p.homing_min_matches = n.homing_min_matches;
+  p.homing_fail_timeout_s = n.homing_fail_s;
+  p.camera_timeout_s =
+      std::max(p.camera_timeout_s, 2.0 * static_cast<double>(c.camera.stale_timeout_ms) / 1000.0);
+  return p;
+}
 
 // The server thread's side of the daemon: answers status from the snapshot mailbox, forwards
 // motion and mapping commands to the control thread, and routes the replies back.
@@ -86,6 +113,11 @@ class Daemon::Handler : public RequestHandler {
       default:
         break;
     }
+    if (!r.node.name.empty()) {
+      server.Send(client, protocol::FormatError(r.id, ErrorCode::kUnavailable,
+                                                "node names need the map store; use the node id"));
+      return;
+    }
     ControlCommand c;
     c.token = next_token_++;
     c.command = r.command;
@@ -112,6 +144,7 @@ class Daemon::Handler : public RequestHandler {
       if (rep.ok) {
         json result = {{"message", rep.message}};
         if (rep.node_id >= 0) result["node"] = rep.node_id;
+        if (p.command == Command::kGoto) result["goal_seq"] = rep.goal_seq;
         server.Send(p.client, protocol::FormatOk(p.id, result));
       } else {
         server.Send(p.client, protocol::FormatError(p.id, rep.code, rep.message));
@@ -223,7 +256,23 @@ Status Daemon::Start() {
   co.speed_up = config_.sim.speed_up;
   ControlLoop::Hooks hooks;
   hooks.wake_server = [this] { server_->Wake(); };
-  control_ = std::make_unique<ControlLoop>(*clock_, co, std::move(hooks), *commands_, *replies_);
+  co.params = ParamsFromConfig(config_);
+  if (Status s = co.params.Validate(); !s.ok()) return Status::Invalid("[nav]: " + s.message());
+
+  if (config_.simulation()) {
+    auto world = sim::LoadWorld(config_.sim.world_path);
+    if (!world) return world.take_status();
+    world_ = std::make_unique<sim::World>(std::move(*world));
+    auto robot = SimRobot::Create(static_cast<SimClock&>(*clock_), config_, *world_);
+    if (!robot) return robot.take_status();
+    motion_ = std::move(*robot);
+  } else {
+    OMNI_WARN(kLog,
+              "robot mode: the SocketCAN drive thread is not wired in yet; the wheels are "
+              "held (motor_status_stale)");
+  }
+  control_ = std::make_unique<ControlLoop>(*clock_, co, std::move(hooks), *commands_, *replies_,
+                                           motion_.get());
 
   handler_ = std::make_unique<Handler>(*this);
   CommandServer::Options so;

@@ -19,11 +19,16 @@
 
 #include "daemon/config/config.h"
 #include "daemon/runtime/control_loop.h"
+#include "daemon/runtime/motion.h"
 #include "daemon/runtime/notify.h"
 #include "daemon/server/command_server.h"
 #include "drivers/base/clock.h"
+#include "drivers/sim/world.h"
 
 namespace omninav {
+
+// The state machine's tunables from the config's [nav] section.
+sm::Params ParamsFromConfig(const Config& config);
 
 struct DaemonFlags {
   std::string config_path;
@@ -64,6 +69,8 @@ class Daemon {
   const char* realtime_name() const;
 
   std::unique_ptr<Clock> clock_;
+  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<MotionBackend> motion_;
   std::unique_ptr<CommandQueue> commands_;
   std::unique_ptr<ReplyQueue> replies_;
   std::unique_ptr<ControlLoop> control_;

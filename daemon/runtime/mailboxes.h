@@ -32,7 +32,8 @@ struct ControlCommand {
   uint64_t token = 0;  // the server's handle for the reply
   protocol::Command command = protocol::Command::kStop;
   int64_t node_id = -1;  // resolved by the server (names are looked up before queuing)
-  char name[64] = {};    // node_add name
+  double node_x_m = 0, node_y_m = 0, node_theta_rad = 0;  // map_start --from: its stored pose
+  char name[64] = {};                                     // node_add name
   double v_mps = 0, w_radps = 0, duration_s = 0;
 };
 
@@ -41,7 +42,8 @@ struct ControlReply {
   bool ok = true;
   protocol::ErrorCode code = protocol::ErrorCode::kInternal;  // when !ok
   char message[160] = {};
-  int64_t node_id = -1;  // node_add: the new node; goto: the target
+  int64_t node_id = -1;   // node_add: the new node; goto: the target
+  uint64_t goal_seq = 0;  // goto: the goal's sequence number (status.goal.seq)
 };
 
 // The robot and navigation state as the control thread last published it.
@@ -62,6 +64,10 @@ struct StateSnapshot {
   double progress;        // 0..1 along the current route
   int route_edges_left;
   char fault[96];
+  // Simulation only: the plant's true pose and collisions (for checking, never for control).
+  bool truth_valid;
+  double truth_x_m, truth_y_m, truth_theta_rad;
+  int collisions;
   // Timing of the control loop (for status and the benchmark).
   double last_period_ms;
   double max_overrun_ms;

@@ -147,7 +147,13 @@ class OmninavdTest : public ::testing::Test {
   // Starts omninavd and waits for READY=1.
   void StartDaemon(NotifySocket& notify, std::vector<std::string> extra = {},
                    std::map<std::string, std::string> env = {}, int listen_fd = -1) {
-    std::vector<std::string> argv = {daemon_, "--config", config_, "--db", dir_ + "/map.db"};
+    std::vector<std::string> argv = {daemon_,
+                                     "--config",
+                                     config_,
+                                     "--db",
+                                     dir_ + "/map.db",
+                                     "--world",
+                                     SourceDir() + "/etc/worlds/small.json"};
     if (listen_fd < 0) {
       argv.push_back("--socket");
       argv.push_back(socket_);
@@ -221,6 +227,44 @@ TEST_F(OmninavdTest, StartsAnswersAndStopsCleanly) {
   ASSERT_FALSE(rest.empty());
   EXPECT_EQ(rest.back(), "STOPPING=1");
   EXPECT_NE(::stat(socket_.c_str(), &st), 0) << "socket file left behind";
+}
+
+// The simulated drive train end to end: the CLI's drive goes through the control thread and the
+// state machine to the real CiA 402 master, over the in-process CAN bus to the simulated drives,
+// whose wheels move the plant; odometry comes back from the drives' TPDOs.
+TEST_F(OmninavdTest, DriveMovesTheSimulatedRobotThroughCanopen) {
+  NotifySocket notify(dir_ + "/notify");
+  StartDaemon(notify);
+  auto c = Client::Connect(socket_);
+  ASSERT_TRUE(c.ok());
+  // Wait (in simulated time, by polling status) until the drives are enabled and odometry flows.
+  json st;
+  for (int i = 0; i < 2000; ++i) {
+    auto s = c->Call("status");
+    ASSERT_TRUE(s.ok());
+    st = (*s)["result"];
+    if (st["pose"]["valid"] == true && st["reason"] == "") break;
+  }
+  ASSERT_EQ(st["pose"]["valid"], true) << st.dump();
+  const double t0 = st["time_s"];
+  const double x0 = st["pose"]["x_m"];
+  auto d = c->Call("drive", {{"v_mps", 0.2}, {"w_radps", 0.0}, {"duration_s", 2.0}});
+  ASSERT_TRUE(d.ok());
+  ASSERT_EQ((*d)["ok"], true) << d->dump();
+  for (int i = 0; i < 20000; ++i) {
+    auto s = c->Call("status");
+    ASSERT_TRUE(s.ok());
+    st = (*s)["result"];
+    if (st["time_s"].get<double>() > t0 + 3.0) break;
+  }
+  const double dx = st["pose"]["x_m"].get<double>() - x0;
+  // 2 s at 0.2 m/s with acceleration ramps: a bit under 0.4 m; the plant's truth agrees.
+  EXPECT_GT(dx, 0.3) << st.dump();
+  EXPECT_LT(dx, 0.45) << st.dump();
+  EXPECT_EQ(st["velocity"]["v_mps"], 0.0);  // the drive ended by itself
+  ASSERT_TRUE(st.contains("truth"));
+  EXPECT_EQ(st["truth"]["collisions"], 0);
+  EXPECT_EQ(StopDaemon(), 0);
 }
 
 TEST_F(OmninavdTest, SendsStatusAndWatchdogOnlyWhileTheLoopRuns) {
