@@ -19,3 +19,6 @@ target_link_libraries(omninav-bench PRIVATE omninav_topo_graph)
 # statemachine: stereo obstacle pipeline and state-machine step cost (nav/obstacle, nav/statemachine).
 target_sources(omninav-bench PRIVATE bench_obstacle.cpp)
 target_link_libraries(omninav-bench PRIVATE omninav_obstacle_stereo omninav_statemachine)
+# daemon: control-loop jitter under load, omninavd CPU/memory in simulation (daemon/runtime).
+target_sources(omninav-bench PRIVATE bench_daemon.cpp)
+target_link_libraries(omninav-bench PRIVATE omninav_runtime omninav_client omninav_opencv_vision)
