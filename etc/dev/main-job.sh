@@ -6,7 +6,7 @@
 # is driven along the world's teaching route, stores one visual node per route point (each scored
 # with the waypoint entropy; poor places are named), then goes to random nodes through the graph.
 # One line per target; a summary and pictures at the end.
-#   OMNINAV_TARGETS (default 10), OMNINAV_WORLD (default etc/worlds/apartment.json),
+#   OMNINAV_TARGETS (default 5), OMNINAV_WORLD (default etc/worlds/apartment.json),
 #   OMNINAV_SEED (default 1), OMNINAV_PEOPLE (default 4)
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -15,7 +15,7 @@ out=$2
 mkdir -p "$out"
 bench="$build/bin/omninav-bench"
 world=${OMNINAV_WORLD:-$top/etc/worlds/apartment.json}
-targets=${OMNINAV_TARGETS:-10}
+targets=${OMNINAV_TARGETS:-5}
 seed=${OMNINAV_SEED:-1}
 people=${OMNINAV_PEOPLE:-4}
 
