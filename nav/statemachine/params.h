@@ -69,7 +69,8 @@ struct Params {
   // LOCALIZING and planning.
   double localize_timeout_s = 10.0;
   double plan_timeout_s = 5.0;
-  int relocalize_max_attempts = 3;  // homing failures per goal before giving up
+  int relocalize_max_attempts = 3;      // homing/localization failures per goal before giving up
+  bool resume_goal_after_fault = true;  // ResetFault relocalizes and replans to the goal
 
   // Stereo head pan follows the commanded motion.
   double pan_lookahead_s = 1.0;

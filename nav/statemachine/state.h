@@ -49,6 +49,7 @@ struct State {
   uint32_t pending_plan_request = 0;
   double plan_elapsed_s = 0;
   int relocalize_attempts = 0;
+  uint32_t fault_goal_node = kNoNode;  // goal interrupted by a fault (resumed on reset)
   Route route;
   int leg_index = 0;  // -1: stabilizing on the route's start node
 

@@ -88,6 +88,11 @@ class Stepper {
     s().mode_since = now_;
     s().drive_active = false;
     if (m != Mode::kNavigating) EnterPhase(Phase::kNone);
+    if (m == Mode::kFault) {
+      // Remembered so that a reset can resume the mission (after relocalizing: the robot may
+      // have been pushed while the drives were off).
+      s().fault_goal_node = s().has_goal ? s().goal_node : kNoNode;
+    }
     if (m == Mode::kStopped || m == Mode::kFault || m == Mode::kReady) {
       s().has_goal = false;
       s().pending_plan_request = 0;
@@ -206,6 +211,14 @@ void Stepper::HandleCommand() {
     case CommandKind::kResetFault:
       if (m != Mode::kFault) return;
       if (!in_.motor.valid || in_.motor.fault) return Reject(Reason::kMotorFault);
+      if (p_.resume_goal_after_fault && s().fault_goal_node != kNoNode) {
+        s().has_goal = true;
+        s().goal_node = s().fault_goal_node;
+        s().fault_goal_node = kNoNode;
+        s().map_pose_known = false;  // where are we? relocalize, then replan
+        s().current_node = kNoNode;
+        return StartLocalizing();
+      }
       EnterMode(Mode::kReady, Reason::kNone);
       return;
     case CommandKind::kStartMapping:
@@ -458,7 +471,17 @@ Twist Stepper::RunLocalizing() {
       Log(Event::kLocalizationFailed, Reason::kLocalizationFailed,
           r.num_candidates > 0 ? r.candidates[0] : kNoNode,
           r.num_candidates > 1 ? r.candidates[1] : kNoNode);
-      EnterMode(Mode::kReady, Reason::kLocalizationFailed);
+      if (s().has_goal && s().relocalize_attempts < p_.relocalize_max_attempts) {
+        // On a mission: ask again (people may have been in the way of the panorama).
+        ++s().relocalize_attempts;
+        const uint32_t goal = s().goal_node;
+        StartLocalizing();
+        s().has_goal = true;
+        s().goal_node = goal;
+        s().reason = Reason::kLocalizationFailed;
+      } else {
+        EnterMode(Mode::kReady, Reason::kLocalizationFailed);
+      }
     }
     return {};
   }

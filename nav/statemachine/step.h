@@ -9,7 +9,8 @@
 //   per leg: ALIGNMENT -> GENERAL_POSITIONING <-> OBSTACLE_AVOIDANCE (bounded contour following)
 //   -> POSE_STABILIZATION (Eq. 4 homing, hysteresis, final heading) -> next leg ... -> READY
 //   (goal_reached). Homing failure -> LOCALIZING -> PLANNING again (relocalize and replan).
-// any --Stop--> STOPPED; any --motor fault--> FAULT (ResetFault -> READY). Both: wheels zero.
+// any --Stop--> STOPPED; any --motor fault--> FAULT (ResetFault -> READY, or, if a goal was
+//   interrupted, LOCALIZING -> PLANNING to resume it). Both: wheels zero.
 // Stale odometry / motor status, a stale camera while homing, a stale obstacle grid while
 // driving by odometry: wheels zero, State::hold says why, timers of the phase do not run.
 //

@@ -256,6 +256,7 @@ TEST(TransitionsTest, MotorFaultFromEveryStateAndReset) {
     SCOPED_TRACE(r.name);
     Harness h;
     r.go(h);
+    const bool had_goal = h.s.has_goal;
     h.in.motor.fault = true;
     h.in.motor.fault_code = 0x7500;
     h.Step();
@@ -271,7 +272,8 @@ TEST(TransitionsTest, MotorFaultFromEveryStateAndReset) {
     EXPECT_EQ(h.s.mode, Mode::kFault);
     h.in.motor.fault = false;
     h.Send(CommandKind::kResetFault);
-    EXPECT_EQ(h.s.mode, Mode::kReady);
+    // An interrupted mission resumes by relocalizing first; otherwise back to READY.
+    EXPECT_EQ(h.s.mode, had_goal ? Mode::kLocalizing : Mode::kReady);
   }
 }
 
@@ -421,6 +423,59 @@ TEST(TransitionsTest, ParamsValidate) {
   p = Params{};
   p.max_speed_mps = std::nan("");
   EXPECT_FALSE(p.Validate().ok());
+}
+
+}  // namespace
+}  // namespace omninav::sm
+
+namespace omninav::sm {
+namespace {
+
+TEST(TransitionsTest, FaultResetResumesTheInterruptedGoal) {
+  testing::Harness h;
+  h.ToGeneralPositioning();
+  h.in.motor.fault = true;
+  h.Step();
+  ASSERT_EQ(h.s.mode, Mode::kFault);
+  h.in.motor.fault = false;
+  h.ClearEffects();
+  h.Send(CommandKind::kResetFault);
+  EXPECT_EQ(h.s.mode, Mode::kLocalizing);
+  EXPECT_TRUE(h.s.has_goal);
+  EXPECT_EQ(h.s.goal_node, 2u);
+  h.in.localization.request_id = h.LastId(EffectKind::kLocalize);
+  h.in.localization.accepted = true;
+  h.in.localization.node = 1;
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kPlanning);
+  EXPECT_EQ(h.Get(EffectKind::kPlanRoute).other_node, 2u);
+
+  testing::Harness off;
+  off.p.resume_goal_after_fault = false;
+  off.ToGeneralPositioning();
+  off.ToFault();
+  off.in.motor.fault = false;
+  off.Send(CommandKind::kResetFault);
+  EXPECT_EQ(off.s.mode, Mode::kReady);
+  EXPECT_FALSE(off.s.has_goal);
+}
+
+TEST(TransitionsTest, FailedRelocalizationOnAMissionAsksAgain) {
+  testing::Harness h;
+  h.p.relocalize_max_attempts = 2;
+  Command c;
+  c.kind = CommandKind::kGoto;
+  c.node = 5;
+  h.Send(c);  // not localized yet: LOCALIZING with the goal
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    ASSERT_EQ(h.s.mode, Mode::kLocalizing) << attempt;
+    h.in.localization.request_id = h.LastId(EffectKind::kLocalize);
+    h.in.localization.accepted = false;
+    h.Step();
+  }
+  EXPECT_EQ(h.s.mode, Mode::kReady);
+  EXPECT_EQ(h.s.reason, Reason::kLocalizationFailed);
+  EXPECT_FALSE(h.s.has_goal);
 }
 
 }  // namespace
