@@ -1,5 +1,5 @@
 # tests/daemon
-omninav_add_test(test_daemon_config LABELS unit SOURCES config_test.cpp LIBS omninav_config)
+omninav_add_test(test_daemon_config LABELS unit SOURCES config_test.cpp LIBS omninav_config omninav_runtime)
 target_compile_definitions(test_daemon_config PRIVATE OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 omninav_add_test(test_daemon_protocol LABELS unit SOURCES protocol_test.cpp LIBS omninav_protocol)
 omninav_add_test(test_command_server LABELS unit SOURCES command_server_test.cpp

@@ -1,4 +1,5 @@
 #include "daemon/config/config.h"
+#include "daemon/runtime/daemon.h"
 
 #include <dirent.h>
 #include <gmock/gmock.h>
@@ -153,6 +154,24 @@ TEST(ConfigTest, RelativePathsResolveAgainstTheConfigFolder) {
   // Not present anywhere: the config folder is named (that is where it was looked for first).
   EXPECT_EQ(ResolveDataPath("worlds/none.json", "/cfg"), "/cfg/worlds/none.json");
   EXPECT_EQ(ResolveDataPath("etc/omninav.toml", SourceDir()), SourceDir() + "/etc/omninav.toml");
+}
+
+}  // namespace
+}  // namespace omninav
+
+namespace omninav {
+namespace {
+
+TEST(ConfigTest, ShippedNavSectionsAreValidStateMachineParams) {
+  for (const char* f : {"/etc/omninav.toml", "/etc/omninav-sim.toml"}) {
+    auto c = LoadConfig(SourceDir() + f);
+    ASSERT_TRUE(c.ok()) << c.status().message();
+    const sm::Params p = ParamsFromConfig(*c);
+    EXPECT_TRUE(p.Validate().ok()) << f << ": " << p.Validate().message();
+    EXPECT_DOUBLE_EQ(p.max_speed_mps, c->nav.max_speed_mps);
+    EXPECT_DOUBLE_EQ(p.eq4_k_alpha, c->nav.k_alpha);
+    EXPECT_DOUBLE_EQ(p.contour_follow_timeout_s, 6.0);  // the paper's bounded contour following
+  }
 }
 
 }  // namespace
