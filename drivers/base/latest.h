@@ -47,8 +47,10 @@ class Latest {
       if (s1 == s2) break;
     } while (true);
     if (s1 == 0) return std::nullopt;
-    T out;
-    std::memcpy(&out, buf.data(), sizeof(T));
+    T out{};
+    // Through void*: T is trivially copyable, but GCC's -Wclass-memaccess also objects to a T
+    // with default member initialisers, which is a legitimate mailbox value.
+    std::memcpy(static_cast<void*>(&out), buf.data(), sizeof(T));
     return out;
   }
 

@@ -12,6 +12,13 @@ struct Pose {
   uint64_t n;
 };
 
+// Default member initialisers make a type non-trivial to construct but not to copy; such values
+// must go through the mailbox (and compile warning-free).
+struct Defaulted {
+  double v_mps = 0.5;
+  int code = 7;
+};
+
 TEST(LatestTest, EmptyUntilFirstWrite) {
   Latest<Pose> box;
   EXPECT_FALSE(box.read().has_value());
@@ -22,6 +29,15 @@ TEST(LatestTest, EmptyUntilFirstWrite) {
   EXPECT_EQ(v->x, 1);
   EXPECT_EQ(v->n, 4u);
   EXPECT_EQ(box.version(), 1u);
+}
+
+TEST(LatestTest, TypesWithDefaultMemberInitialisers) {
+  Latest<Defaulted> box;
+  box.write({1.5, 3});
+  auto v = box.read();
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(v->v_mps, 1.5);
+  EXPECT_EQ(v->code, 3);
 }
 
 // Readers must never observe a torn value: every field of a written Pose carries the same n.
