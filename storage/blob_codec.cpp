@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cstring>
+#include <limits>
 
 namespace omninav::storage {
 
@@ -13,6 +14,17 @@ namespace {
 Status SizeError(const std::string& what, size_t got, int64_t want_bytes, const std::string& why) {
   return Status(EILSEQ, what + ": blob is " + std::to_string(got) + " bytes, expected " +
                             std::to_string(want_bytes) + " (" + why + ")");
+}
+// True when `blob_size` holds exactly `rows` records of `row_bytes`. Compared by division, since
+// rows * row_bytes wraps around for a hostile row count (found by fuzz_map_blob).
+bool HoldsExactly(size_t blob_size, int64_t rows, size_t row_bytes) {
+  return rows >= 0 && rows <= std::numeric_limits<int>::max() && blob_size % row_bytes == 0 &&
+         static_cast<uint64_t>(rows) == blob_size / row_bytes;
+}
+// The byte count the caller asked for, or -1 where it does not fit in 64 bits (for messages).
+int64_t WantedBytes(int64_t rows, size_t row_bytes) {
+  const auto rb = static_cast<int64_t>(row_bytes);
+  return rows >= 0 && rows <= std::numeric_limits<int64_t>::max() / rb ? rows * rb : -1;
 }
 }  // namespace
 
@@ -36,8 +48,8 @@ Result<std::vector<Feature>> DecodeKeypoints(std::span<const uint8_t> blob, int6
     return Status(EILSEQ, what + ": keypoint stride " + std::to_string(stride_bytes) +
                               " bytes is not the supported " +
                               std::to_string(kKeypointStrideBytes));
-  if (count < 0 || static_cast<uint64_t>(count) * kKeypointStrideBytes != blob.size())
-    return SizeError(what + " keypoints", blob.size(), count * kKeypointStrideBytes,
+  if (!HoldsExactly(blob.size(), count, kKeypointStrideBytes))
+    return SizeError(what + " keypoints", blob.size(), WantedBytes(count, kKeypointStrideBytes),
                      std::to_string(count) + " features x 32 bytes");
   std::vector<Feature> out(static_cast<size_t>(count));
   const uint8_t* p = blob.data();
@@ -75,8 +87,9 @@ Result<cv::Mat> DecodeDescriptors(std::span<const uint8_t> blob, int64_t rows, i
                                   const std::string& what) {
   if (cols != kDescriptorCols)
     return Status(EILSEQ, what + ": descriptor_cols is " + std::to_string(cols) + ", expected 128");
-  if (rows < 0 || static_cast<uint64_t>(rows) * cols * 4 != blob.size())
-    return SizeError(what + " descriptors", blob.size(), rows * cols * 4,
+  constexpr size_t kRowBytes = kDescriptorCols * 4;
+  if (!HoldsExactly(blob.size(), rows, kRowBytes))
+    return SizeError(what + " descriptors", blob.size(), WantedBytes(rows, kRowBytes),
                      std::to_string(rows) + " rows x 128 x 4 bytes");
   cv::Mat m(static_cast<int>(rows), static_cast<int>(cols), CV_32F);
   if (!blob.empty()) std::memcpy(m.data, blob.data(), blob.size());

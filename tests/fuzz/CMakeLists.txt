@@ -58,12 +58,10 @@ omninav_add_fuzzer(fuzz_config SOURCES fuzz_config.cpp LIBS omninav_config
 # mission: the world file parser and the map file's blob decoders.
 omninav_add_fuzzer(fuzz_world SOURCES fuzz_world.cpp LIBS omninav_sim_world
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/world)
-# fuzz_map_blob (fuzz_map_blob.cpp, seeds corpus/map_blob) is not registered yet: within seconds
-# it found that storage's DecodeDescriptors accepts rows = 4395513236313604097 with a 512-byte
-# blob (rows * 128 * 4 wraps to 512 in uint64) and returns a 1-row matrix. Reproducer:
-# crashers/map_blob-descriptor-rows-overflow. Register it once storage checks the multiplication:
-#   omninav_add_fuzzer(fuzz_map_blob SOURCES fuzz_map_blob.cpp LIBS omninav_storage
-#     SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/map_blob)
+# fuzz_map_blob found that a hostile row count could wrap rows * 512 around in uint64 (reproducer
+# kept in crashers/map_blob-descriptor-rows-overflow); storage now compares by division.
+omninav_add_fuzzer(fuzz_map_blob SOURCES fuzz_map_blob.cpp LIBS omninav_storage
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/map_blob)
 
 # Other modules add their fuzzers above this line.
 

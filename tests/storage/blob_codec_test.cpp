@@ -24,12 +24,18 @@ TEST(BlobCodec, WrongSizesAreErrorsNamingTheNode) {
   EXPECT_EQ(kp.status().message(),
             "node 9 keypoints: blob is 100 bytes, expected 96 (3 features x 32 bytes)");
   EXPECT_FALSE(DecodeKeypoints(blob, 3, 28, "node 9").ok());
+  // 2^59 + 2 keypoints of 32 bytes wrap around to 64 bytes in 64 bits.
+  EXPECT_FALSE(DecodeKeypoints(std::vector<uint8_t>(64), 576460752303423490LL, kKeypointStrideBytes,
+                               "node 9")
+                   .ok());
   auto d = DecodeDescriptors(std::vector<uint8_t>(512 * 2 - 4), 2, 128, "node 4");
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.status().message().find("node 4 descriptors: blob is 1020 bytes, expected 1024"),
             std::string::npos);
   EXPECT_FALSE(DecodeDescriptors(std::vector<uint8_t>(512), 1, 64, "n").ok());
   EXPECT_FALSE(DecodeDescriptors(std::vector<uint8_t>(512), -1, 128, "n").ok());
+  // rows * 512 wraps around to 512 in 64 bits (found by fuzz_map_blob): must be refused.
+  EXPECT_FALSE(DecodeDescriptors(std::vector<uint8_t>(512), 4395513236313604097LL, 128, "n").ok());
   EXPECT_FALSE(DecodeFloats(std::vector<uint8_t>(7), 2, "hist").ok());
   EXPECT_FALSE(DecodeU32(std::vector<uint8_t>(4), 2, "words").ok());
   EXPECT_TRUE(DecodeDescriptors({}, 0, 128, "n").ok());
