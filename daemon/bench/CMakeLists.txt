@@ -8,6 +8,7 @@ add_executable(omninav-bench
   main.cpp
   bench_micro.cpp
   bench_render.cpp
+  micro_render.cpp
 )
 target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchmark nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav-bench)

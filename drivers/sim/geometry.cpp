@@ -44,8 +44,12 @@ void OrientedBox::Corners(Vec2 out[4]) const {
 }
 
 std::optional<Interval> RayBox(Vec2 origin, Vec2 dir, const OrientedBox& box) {
-  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
-  const Vec2 o = box.ToLocal(origin);
+  return RayBox(origin, dir, box, std::cos(box.yaw_rad), std::sin(box.yaw_rad));
+}
+
+std::optional<Interval> RayBox(Vec2 origin, Vec2 dir, const OrientedBox& box, double c, double s) {
+  const Vec2 w = origin - box.center;
+  const Vec2 o{c * w.x + s * w.y, -s * w.x + c * w.y};
   const Vec2 d{c * dir.x + s * dir.y, -s * dir.x + c * dir.y};
   double t0 = -1e300, t1 = 1e300;
   const double oc[2] = {o.x, o.y}, dc[2] = {d.x, d.y}, h[2] = {box.half_x, box.half_y};

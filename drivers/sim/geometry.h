@@ -60,6 +60,9 @@ struct OrientedBox {
 };
 // Ray against the box: entry/exit parameters (slab method in the box frame).
 std::optional<Interval> RayBox(Vec2 origin, Vec2 dir, const OrientedBox& box);
+// Same with cos(yaw) and sin(yaw) given (hot loops precompute them).
+std::optional<Interval> RayBox(Vec2 origin, Vec2 dir, const OrientedBox& box, double cos_yaw,
+                               double sin_yaw);
 
 double PointSegmentDistance(Vec2 p, Vec2 a, Vec2 b);
 // Distance from p to the box (0 inside).

@@ -36,12 +36,19 @@ void AddNoise(const std::vector<int8_t>& table, uint64_t seed, double stddev_dn,
               size_t n) {
   if (stddev_dn <= 0) return;
   const int scale = static_cast<int>(std::lround(stddev_dn * 16.0));  // table stddev is 16
-  size_t off = static_cast<size_t>(Mix(seed)) & kTableMask;
-  // An odd stride from the seed too, so consecutive frames do not share shifted patterns.
-  const size_t stride = (static_cast<size_t>(Mix(seed ^ 0xABCDEFull)) & 0xFF) * 2 + 1;
-  for (size_t i = 0; i < n; ++i, off = (off + stride) & kTableMask) {
-    const int v = data[i] + ((table[off] * scale) >> 8);
-    data[i] = static_cast<uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+  // Contiguous runs of the table from a seeded offset, restarting at a new seeded offset every
+  // 64 KiB so a frame does not reuse one long run; the inner loop vectorises.
+  constexpr size_t kRun = 65536;
+  uint64_t s = seed;
+  for (size_t start = 0; start < n; start += kRun) {
+    const size_t len = std::min(kRun, n - start);
+    const size_t off = static_cast<size_t>(Mix(s++)) & (kTableMask - kRun);
+    const int8_t* t = table.data() + off;
+    uint8_t* d = data + start;
+    for (size_t i = 0; i < len; ++i) {
+      const int v = d[i] + ((t[i] * scale) >> 8);
+      d[i] = static_cast<uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+    }
   }
 }
 

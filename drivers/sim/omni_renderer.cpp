@@ -60,6 +60,7 @@ Status OmniRenderer::Render(const Pose2D& pose, const SceneState& scene, cv::Mat
     return Status::Invalid("omni renderer: world " + world_.name + " has no light \"" +
                            scene.light + "\"");
   const Light& light = light_it->second;
+  const LightField& field = caster_.Field(scene.light, light);
   const int w = calib_.image_width_px, h = calib_.image_height_px;
   if (out.rows != h || out.cols != w || out.type() != CV_8UC3 || !out.isContinuous())
     out.create(h, w, CV_8UC3);
@@ -71,7 +72,8 @@ Status OmniRenderer::Render(const Pose2D& pose, const SceneState& scene, cv::Mat
   for (int c = 0; c < n; ++c) {
     const double a = pose.heading_rad + (2 * kPi * c) / n - kPi;
     column_dir_[static_cast<size_t>(c)] = {std::cos(a), std::sin(a)};
-    caster_.Cast(origin, column_dir_[static_cast<size_t>(c)], columns_[static_cast<size_t>(c)]);
+    caster_.Cast(origin, column_dir_[static_cast<size_t>(c)], field,
+                 columns_[static_cast<size_t>(c)]);
   }
 
   // Per-channel light in 1/256 units (BGR order), exposure included.
@@ -84,7 +86,7 @@ Status OmniRenderer::Render(const Pose2D& pose, const SceneState& scene, cv::Mat
   SceneCaster::RaySample rs;
   for (const RingPixel& px : ring_) {
     if (!caster_.Trace(columns_[px.column], origin, column_dir_[px.column], cam_h, px.tan_elevation,
-                       px.log2_angle, light, rs))
+                       px.log2_angle, field, rs))
       continue;  // into the void (open worlds): stays dark
     const uint8_t* texel = rs.texel;
     const float k = rs.light;

@@ -52,16 +52,46 @@ std::shared_ptr<const Texture> MakePerson(int id, double radius, double height) 
 
 }  // namespace
 
+LightField::LightField(const World& world, const Light& light) {
+  value_ = static_cast<float>(light.gain);
+  flat_ = light.lamps.empty();
+  if (flat_) return;
+  constexpr double kCellM = 0.1;
+  const Vec2 lo = world.min_corner() - Vec2{0.5, 0.5}, hi = world.max_corner() + Vec2{0.5, 0.5};
+  x0_ = lo.x;
+  y0_ = lo.y;
+  inv_cell_ = 1.0 / kCellM;
+  nx_ = static_cast<int>(std::ceil((hi.x - lo.x) / kCellM)) + 2;
+  const int ny = static_cast<int>(std::ceil((hi.y - lo.y) / kCellM)) + 2;
+  max_x_ = static_cast<float>(nx_ - 2);
+  max_y_ = static_cast<float>(ny - 2);
+  grid_.resize(static_cast<size_t>(nx_) * static_cast<size_t>(ny));
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx_; ++i)
+      grid_[static_cast<size_t>(j) * static_cast<size_t>(nx_) + static_cast<size_t>(i)] =
+          static_cast<float>(light.IlluminationAt({x0_ + i * kCellM, y0_ + j * kCellM}));
+}
+
 SceneCaster::SceneCaster(const World& world) : world_(world) {
+  for (const Box& b : world.boxes) {
+    box_cos_.push_back(std::cos(b.shape.yaw_rad));
+    box_sin_.push_back(std::sin(b.shape.yaw_rad));
+  }
   for (int i = 0; i < kPersonLooks; ++i)
     person_textures_.push_back(MakePerson(i, world.people.radius_m, world.people.height_m));
+}
+
+const LightField& SceneCaster::Field(const std::string& name, const Light& light) {
+  auto it = fields_.find(name);
+  if (it == fields_.end()) it = fields_.emplace(name, LightField(world_, light)).first;
+  return it->second;
 }
 
 void SceneCaster::SetPeople(const std::vector<PersonState>& people) {
   people_ = people;
 }
 
-void SceneCaster::Cast(Vec2 origin, Vec2 dir, ColumnHits& out) const {
+void SceneCaster::Cast(Vec2 origin, Vec2 dir, const LightField& field, ColumnHits& out) const {
   out.n = 0;
   const float ceiling = static_cast<float>(world_.wall_height_m);
   double limit = 1e30;  // distance of the nearest hit reaching the ceiling
@@ -88,13 +118,14 @@ void SceneCaster::Cast(Vec2 origin, Vec2 dir, ColumnHits& out) const {
   }
   for (size_t i = 0; i < world_.boxes.size(); ++i) {
     const Box& b = world_.boxes[i];
-    const auto iv = RayBox(origin, dir, b.shape);
+    const double c = box_cos_[i], sn = box_sin_[i];
+    const auto iv = RayBox(origin, dir, b.shape, c, sn);
     if (!iv) continue;
     const double t_in = std::max(iv->t_in, 0.0);
     if (t_in >= limit) continue;
-    const Vec2 l = b.shape.ToLocal(origin + dir * t_in);
+    const Vec2 e = origin + dir * t_in - b.shape.center;
+    const Vec2 l{c * e.x + sn * e.y, -sn * e.x + c * e.y};
     const double hx = b.shape.half_x, hy = b.shape.half_y;
-    const double c = std::cos(b.shape.yaw_rad), sn = std::sin(b.shape.yaw_rad);
     const Vec2 dl{c * dir.x + sn * dir.y, -sn * dir.x + c * dir.y};
     double u, cosi;
     if (std::abs(std::abs(l.x) - hx) < std::abs(std::abs(l.y) - hy)) {
@@ -134,7 +165,10 @@ void SceneCaster::Cast(Vec2 origin, Vec2 dir, ColumnHits& out) const {
   std::sort(buf, buf + n, [](const Hit& a, const Hit& b) { return a.t_in < b.t_in; });
   for (int i = 0; i < n && out.n < kMaxHits; ++i) {
     if (static_cast<double>(buf[i].t_in) > limit) break;
-    out.hits[out.n++] = buf[i];
+    Hit& h = out.hits[out.n++];
+    h = buf[i];
+    const float cosi = h.cos_incidence > 0.2f ? h.cos_incidence : 0.2f;
+    h.light = field.At(origin + dir * static_cast<double>(h.t_in)) * (0.7f + 0.3f * cosi);
     if (buf[i].top_m >= ceiling - 1e-4f) break;
   }
 }

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +33,36 @@ struct SceneState {
   uint64_t noise_seed = 0;          // sensor noise of this frame
 };
 
+// A Light's scalar illumination (World Light::IlluminationAt) sampled on a 10 cm grid over the
+// world's bounds and read back bilinearly: per-pixel lamp sums would cost more than the rest of
+// the frame. Outside the grid the nearest edge value is used.
+class LightField {
+ public:
+  LightField() = default;
+  LightField(const World& world, const Light& light);
+  float At(Vec2 p) const {
+    if (flat_) return value_;
+    float fx = static_cast<float>((p.x - x0_) * inv_cell_),
+          fy = static_cast<float>((p.y - y0_) * inv_cell_);
+    fx = fx < 0 ? 0 : (fx > max_x_ ? max_x_ : fx);
+    fy = fy < 0 ? 0 : (fy > max_y_ ? max_y_ : fy);
+    const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+    const float ax = fx - static_cast<float>(ix), ay = fy - static_cast<float>(iy);
+    const float* r0 =
+        &grid_[static_cast<size_t>(iy) * static_cast<size_t>(nx_) + static_cast<size_t>(ix)];
+    const float* r1 = r0 + nx_;
+    return (r0[0] * (1 - ax) + r0[1] * ax) * (1 - ay) + (r1[0] * (1 - ax) + r1[1] * ax) * ay;
+  }
+
+ private:
+  bool flat_ = true;
+  float value_ = 1.0f;
+  double x0_ = 0, y0_ = 0, inv_cell_ = 10.0;
+  int nx_ = 0;
+  float max_x_ = 0, max_y_ = 0;
+  std::vector<float> grid_;
+};
+
 enum class SurfaceKind : uint8_t { kWall, kBox, kPerson };
 
 struct Hit {
@@ -39,6 +70,7 @@ struct Hit {
   float top_m = 0;            // height of the object's top
   float u_m = 0;              // surface coordinate at the entry point
   float cos_incidence = 1;    // |cos| between the ray and the surface normal at entry
+  float light = 1;            // illumination of the side at the entry point (shading included)
   uint16_t object = 0;        // index into walls / boxes / people
   SurfaceKind kind = SurfaceKind::kWall;
 };
@@ -55,11 +87,14 @@ class SceneCaster {
 
   const World& world() const { return world_; }
   void SetPeople(const std::vector<PersonState>& people);
+  // The sampled field of a world light (built on first use, then cached).
+  const LightField& Field(const std::string& name, const Light& light);
   const std::vector<PersonState>& people() const { return people_; }
 
   // All objects crossed by origin + t * dir (dir unit), nearest first, up to the first one that
   // reaches the ceiling (nothing behind it can be seen) and at most kMaxHits.
-  void Cast(Vec2 origin, Vec2 dir, ColumnHits& out) const;
+  // Each hit's `light` is taken from `field` at the entry point.
+  void Cast(Vec2 origin, Vec2 dir, const LightField& field, ColumnHits& out) const;
 
   // Texel (BGR) of a hit's side at height z, for a pixel footprint of 2^log2_footprint_m.
   const uint8_t* ShadeSide(const Hit& h, float z_m, float log2_footprint_m) const;
@@ -82,15 +117,16 @@ class SceneCaster {
     float light = 0;
     float t_m = 0;
   };
-  inline bool Trace(const ColumnHits& hits, Vec2 origin, Vec2 dir, float cam_h_m,
-                    float tan_elevation, float log2_angle, const Light& light,
+  inline bool Trace(const ColumnHits& hits, const Vec2& origin, const Vec2& dir, float cam_h_m,
+                    float tan_elevation, float log2_angle, const LightField& light,
                     RaySample& out) const;
 
  private:
   const World& world_;
   std::vector<PersonState> people_;
   std::vector<std::shared_ptr<const Texture>> person_textures_;  // by id modulo size
-  std::shared_ptr<const Texture> hair_;
+  std::vector<double> box_cos_, box_sin_;
+  std::map<std::string, LightField> fields_;
 };
 
 // Fast log2 for positive finite floats (within ~0.01), for mip selection.
@@ -104,15 +140,14 @@ inline float FastLog2(float x) {
   return e + v.f * (2.0f - 0.3358f * v.f) - 0.6563f;  // quadratic fit of log2 on [1, 2) + 1
 }
 
-inline bool SceneCaster::Trace(const ColumnHits& ch, Vec2 origin, Vec2 dir, float cam_h, float te,
-                               float log2_angle, const Light& light, RaySample& out) const {
+inline bool SceneCaster::Trace(const ColumnHits& ch, const Vec2& origin, const Vec2& dir,
+                               float cam_h, float te, float log2_angle, const LightField& light,
+                               RaySample& out) const {
   const float ceil_h = static_cast<float>(world_.wall_height_m) - cam_h;
   const float t_floor = te < 0 ? -cam_h / te : 1e30f;
   const float t_ceil = te > 0 ? ceil_h / te : 1e30f;
   const float t_end = t_floor < t_ceil ? t_floor : t_ceil;
-  const bool lamps = !light.lamps.empty();
-  const float flat = static_cast<float>(light.gain);
-  auto illum = [&](Vec2 p) { return lamps ? static_cast<float>(light.IlluminationAt(p)) : flat; };
+  auto illum = [&](Vec2 p) { return light.At(p); };
   for (int i = 0; i < ch.n; ++i) {
     const Hit& hit = ch.hits[i];
     if (hit.t_in >= t_end) break;
@@ -120,7 +155,7 @@ inline bool SceneCaster::Trace(const ColumnHits& ch, Vec2 origin, Vec2 dir, floa
     if (z <= hit.top_m) {
       const float cosi = hit.cos_incidence > 0.2f ? hit.cos_incidence : 0.2f;
       out.texel = ShadeSide(hit, z, FastLog2(hit.t_in / cosi + 1e-3f) + log2_angle);
-      out.light = illum(origin + dir * hit.t_in) * (0.7f + 0.3f * cosi);
+      out.light = hit.light;
       out.t_m = hit.t_in;
       return true;
     }

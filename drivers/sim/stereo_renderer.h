@@ -15,6 +15,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include <string>
 #include <vector>
 
 #include "drivers/base/status.h"
@@ -58,11 +59,27 @@ class StereoRenderer {
   const StereoOptions& options() const { return opt_; }
 
  private:
-  Status RenderOne(Vec2 centre, double yaw, const Light& light, uint64_t noise_seed, cv::Mat& image,
-                   cv::Mat* depth);
+  Status RenderOne(Vec2 centre, double yaw, const std::string& light_name, const Light& light,
+                   uint64_t noise_seed, cv::Mat& image, cv::Mat* depth);
+
+  // Per pixel, fixed by intrinsics and tilt: its bearing bin, elevation slope and 1 / |horizontal
+  // part of the ray|. Per frame, one horizontal ray is cast per bin (bins are 4x finer than the
+  // pixels), as in the omni renderer.
+  struct PixelRay {
+    uint16_t bin;
+    float tan_elevation;
+    float inv_horizontal;  // Z depth = horizontal distance * inv_horizontal
+    bool valid;
+  };
+  void Precompute();
 
   const World& world_;
   StereoOptions opt_;
+  Status status_;
+  std::vector<PixelRay> rays_;
+  std::vector<double> bin_bearing_;  // relative to the head's yaw, CCW
+  std::vector<ColumnHits> bins_;
+  std::vector<Vec2> bin_dir_;
   SceneCaster caster_;
   std::vector<int8_t> noise_;
 };

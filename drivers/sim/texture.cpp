@@ -221,6 +221,9 @@ Texture::Texture(cv::Mat bgr, double width_m, double height_m, bool wrap)
     cv::pyrDown(mips_.back(), next, cv::Size(), wrap ? cv::BORDER_WRAP : cv::BORDER_REFLECT_101);
     mips_.push_back(next);
   }
+  auto is_pow2 = [](int v) { return v > 0 && (v & (v - 1)) == 0; };
+  pow2_ = wrap;
+  for (const auto& m : mips_) pow2_ = pow2_ && is_pow2(m.cols) && is_pow2(m.rows);
   const double tpm = std::max(mips_[0].cols / width_m, mips_[0].rows / height_m);
   log2_tpm_ = static_cast<float>(std::log2(tpm));
 }

@@ -56,10 +56,14 @@ class Texture {
   // Nearest texel of level `lvl` at surface coordinates (u, v) in metres; BGR.
   const uint8_t* Sample(double u_m, double v_m, int lvl) const {
     const cv::Mat& m = mips_[static_cast<size_t>(lvl)];
-    const double fu = u_m * inv_w_, fv = 1.0 - v_m * inv_h_;
-    int x = static_cast<int>(std::floor(fu * m.cols));
-    int y = static_cast<int>(std::floor(fv * m.rows));
-    if (wrap_) {
+    const double fu = u_m * inv_w_ * m.cols, fv = (1.0 - v_m * inv_h_) * m.rows;
+    int x = static_cast<int>(fu), y = static_cast<int>(fv);
+    x -= fu < x;  // floor for negative coordinates
+    y -= fv < y;
+    if (pow2_) {  // seamless procedural tiles: power-of-two sizes wrap with a mask
+      x &= m.cols - 1;
+      y &= m.rows - 1;
+    } else if (wrap_) {
       x %= m.cols;
       if (x < 0) x += m.cols;
       y %= m.rows;
@@ -68,7 +72,7 @@ class Texture {
       x = x < 0 ? 0 : (x >= m.cols ? m.cols - 1 : x);
       y = y < 0 ? 0 : (y >= m.rows ? m.rows - 1 : y);
     }
-    return m.ptr<uint8_t>(y) + 3 * x;
+    return m.data + static_cast<size_t>(y) * m.step[0] + 3 * static_cast<size_t>(x);
   }
   // Mip level for a footprint of 2^log2_footprint_m metres per rendered pixel.
   int LevelFor(float log2_footprint_m) const {
@@ -82,6 +86,7 @@ class Texture {
   std::vector<cv::Mat> mips_;
   double width_m_, height_m_, inv_w_, inv_h_;
   bool wrap_;
+  bool pow2_ = false;  // wrap_ and every level's sides are powers of two
   float log2_tpm_;
 };
 
