@@ -1,6 +1,7 @@
 # tests/nav
 add_subdirectory(vision)
 add_subdirectory(homing)
+add_subdirectory(map)
 omninav_add_test(test_statemachine LABELS unit
   SOURCES statemachine/transitions_test.cpp statemachine/phases_test.cpp
     statemachine/closed_loop_test.cpp
@@ -11,3 +12,9 @@ omninav_add_test(test_obstacle_grid LABELS unit
 omninav_add_test(test_stereo_obstacles LABELS unit
   SOURCES obstacle/stereo_obstacles_test.cpp obstacle/aloe_test.cpp
   LIBS omninav_obstacle_stereo)
+omninav_add_test(test_obstacle_sim_stereo LABELS unit
+  SOURCES obstacle/sim_stereo_test.cpp
+  LIBS omninav_obstacle_stereo omninav_sim_world)
+omninav_add_test(test_statemachine_no_alloc LABELS unit
+  SOURCES statemachine/no_alloc_test.cpp
+  LIBS omninav_statemachine)
