@@ -11,10 +11,11 @@ add_library(omninav_sim_world
   floor_plan.cpp
   people.cpp
   robot_plant.cpp
+  sim_frame_source.cpp
 )
 target_include_directories(omninav_sim_world PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omninav_sim_world
-  PUBLIC omninav_base omninav_opencv_core omninav_omni_calibration
+  PUBLIC omninav_base omninav_opencv_core omninav_omni_calibration omninav_frame_source
   PRIVATE nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav_sim_world)
 

@@ -9,3 +9,7 @@ omninav_add_test(test_sim_render LABELS unit
   SOURCES render_test.cpp
   LIBS omninav_sim_world)
 target_compile_definitions(test_sim_render PRIVATE OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+omninav_add_test(test_sim_frame_source LABELS unit
+  SOURCES sim_frame_source_test.cpp
+  LIBS omninav_sim_world)
+target_compile_definitions(test_sim_frame_source PRIVATE OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
