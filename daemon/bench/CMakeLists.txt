@@ -19,6 +19,7 @@ add_executable(omninav-bench
   bench_render.cpp
   bench_roam.cpp
   bench_faults.cpp
+  micro_render.cpp
 )
 target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchmark nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav-bench)
