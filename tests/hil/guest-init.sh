@@ -53,6 +53,7 @@ fi
 export OMNINAV_HIL_GUEST=1
 export OMNINAV_HIL_V4L2LOOPBACK_KO="$b/hil/v4l2loopback.ko"
 export OMNINAV_HIL_V4L2LOOPBACK_ARGS="$LOOPBACK_ARGS"
+export OMNINAV_HIL_CTEST_ARGS
 export HOME=/root
 chroot /host /bin/bash "$OMNINAV_HIL_SOURCE_DIR/tests/hil/guest-run.sh" "$b"
 rc=$?

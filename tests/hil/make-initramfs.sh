@@ -25,7 +25,8 @@ top_modules="virtio_pci 9pnet_virtio 9p vcan can-raw vivid ${OMNINAV_HIL_EXTRA_M
 
 declare -A path_of=() done_=()
 while IFS= read -r f; do
-  b=$(basename "$f" .ko)
+  b=${f##*/}
+  b=${b%.ko}
   path_of[$b]=$f
   path_of[${b//-/_}]=$f
 done < <(find "$moddir/kernel" -name '*.ko')
@@ -60,6 +61,7 @@ OMNINAV_HIL_BUILD_DIR='$build'
 OMNINAV_HIL_SOURCE_DIR='$src'
 OMNINAV_HIL_KVER='$kname'
 OMNINAV_HIL_KERNEL_DIR='$kdir'
+OMNINAV_HIL_CTEST_ARGS='${OMNINAV_HIL_CTEST_ARGS:-}'
 CONF
 (cd "$root" && find . | cpio -o -H newc --quiet | gzip -1) >"$out"
 echo "hil/make-initramfs: ${#order[@]} modules: ${order[*]} + v4l2loopback" >&2
