@@ -20,6 +20,7 @@ add_executable(omninav-bench
   bench_roam.cpp
   bench_faults.cpp
   micro_render.cpp
+  bench_capture.cpp
 )
 target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchmark nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav-bench)
@@ -27,6 +28,7 @@ install(TARGETS omninav-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
 # mission: teach-and-roam and the fault scenarios (bench_roam.cpp, bench_faults.cpp).
 target_link_libraries(omninav-bench PRIVATE omninav_roam)
+target_link_libraries(omninav-bench PRIVATE omninav_v4l2)
 # map: Dijkstra planning and localization benchmarks (nav/map, nav/localization).
 target_sources(omninav-bench PRIVATE bench_plan.cpp)
 target_link_libraries(omninav-bench PRIVATE omninav_topo_graph)
