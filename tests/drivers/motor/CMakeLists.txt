@@ -7,3 +7,9 @@ omninav_target_defaults(omninav_cia402_trace)
 omninav_add_test(test_motor LABELS unit
   SOURCES master_test.cpp bad_frames_test.cpp odometry_test.cpp canopen_frames_test.cpp
   LIBS omninav_motor omninav_sim_drive omninav_cia402_trace)
+
+# On vcan0 with omninav-simdrive processes and candump (label hil_guest: inside the HIL VM).
+omninav_add_test(test_motor_hil LABELS hil_guest TIMEOUT 600
+  SOURCES motor_hil_test.cpp
+  LIBS omninav_motor omninav_cia402_trace)
+add_dependencies(test_motor_hil omninav-simdrive)

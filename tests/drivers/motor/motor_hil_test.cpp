@@ -1,0 +1,287 @@
+// The CiA 402 master against two omninav-simdrive processes on vcan0, recorded by candump -L
+// (label hil_guest: runs inside the HIL VM, where vcan and can-utils exist). Real time, real
+// kernel sockets; tolerances allow for an emulated (TCG) VM.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "drivers/base/clock.h"
+#include "drivers/can/candump.h"
+#include "drivers/can/faulty_bus.h"
+#include "drivers/can/socketcan_bus.h"
+#include "drivers/motor/canopen_frames.h"
+#include "drivers/motor/diff_drive_master.h"
+#include "tests/drivers/motor/bus_trace_check.h"
+
+extern char** environ;
+
+namespace omninav::motor::testing {
+namespace {
+
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+const char* kIface = "vcan0";
+
+std::string BuildDir() {
+  const char* b = std::getenv("OMNINAV_BUILD_DIR");
+  return b ? b : ".";
+}
+
+class Child {
+ public:
+  Child(std::vector<std::string> argv, const std::string& stdout_path = "") {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    if (!stdout_path.empty())
+      posix_spawn_file_actions_addopen(&fa, 1, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                       0644);
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    if (posix_spawnp(&pid_, args[0], &fa, nullptr, args.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  ~Child() { stop(); }
+  bool ok() const { return pid_ > 0; }
+  void signal(int sig) {
+    if (pid_ > 0) ::kill(pid_, sig);
+  }
+  int stop() {
+    if (pid_ <= 0) return -1;
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return status;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+// A number from the simdrive's one-line JSON status file.
+double StatusNumber(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string s = ss.str();
+  const size_t at = s.find("\"" + key + "\":");
+  if (at == std::string::npos) return NAN;
+  return std::strtod(s.c_str() + at + key.size() + 3, nullptr);
+}
+std::string StatusString(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string s = ss.str();
+  const size_t at = s.find("\"" + key + "\":\"");
+  if (at == std::string::npos) return "";
+  const size_t from = at + key.size() + 4;
+  return s.substr(from, s.find('"', from) - from);
+}
+
+struct HilMaster {
+  explicit HilMaster(can::CanBus& raw) : faulty(raw, clock), master(faulty, TestOptions()) {}
+  static DiffDriveOptions TestOptions() {
+    DiffDriveOptions o;
+    o.geometry.counts_per_rev = 4096;
+    o.geometry.invert_right = true;
+    o.drive_heartbeat_timeout = milliseconds(500);  // an emulated VM stutters
+    o.odometry_timeout = milliseconds(100);
+    o.sdo_timeout = milliseconds(200);
+    return o;
+  }
+  // Runs the CAN thread's loop for `d` of real time, commanding (l, r).
+  void run_for(Duration d, double l, double r) {
+    run_until([] { return false; }, d, l, r);
+  }
+  template <typename Pred>
+  bool run_until(Pred done, Duration limit, double l, double r) {
+    const Timestamp end = clock.now() + limit;
+    while (clock.now() < end) {
+      Timestamp now = clock.now();
+      const Timestamp due = std::min(master.next_deadline(), end);
+      if (due > now) faulty.wait(due - now);
+      master.process_bus();
+      now = clock.now();
+      master.set_wheel_velocities(l, r, now);
+      master.step(now);
+      if (done()) return true;
+    }
+    return false;
+  }
+  bool moving() const { return master.state().motion_allowed; }
+
+  MonotonicClock clock;
+  can::FaultyCanBus faulty;
+  DiffDriveMaster master;
+};
+
+std::unique_ptr<can::SocketCanBus> OpenMasterBus() {
+  can::SocketCanOptions o;
+  o.interface = kIface;
+  o.filters = DiffDriveMaster::Filters(HilMaster::TestOptions());
+  auto bus = can::SocketCanBus::Open(o);
+  EXPECT_TRUE(bus.ok()) << bus.status().ToString();
+  return bus.ok() ? std::move(bus.value()) : nullptr;
+}
+
+TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
+  if (std::system("ip link show vcan0 >/dev/null 2>&1") != 0) {
+    ASSERT_EQ(std::system("ip link add dev vcan0 type vcan && ip link set vcan0 up"), 0)
+        << "no vcan0 and cannot create it: is this the HIL VM?";
+  }
+  const std::string dir = BuildDir() + "/hil";
+  ::mkdir(dir.c_str(), 0755);
+  const std::string log = dir + "/candump.log";
+  const std::string st1 = dir + "/simdrive-1.json", st2 = dir + "/simdrive-2.json";
+  ::unlink(st1.c_str());
+  ::unlink(st2.c_str());
+  Child candump({"candump", "-L", std::string(kIface) + ",0:0,#FFFFFFFF"}, log);
+  ASSERT_TRUE(candump.ok()) << "candump (can-utils) not found";
+  const std::string simdrive = BuildDir() + "/bin/omninav-simdrive";
+  Child d1({simdrive, "--bus", kIface, "--node", "1", "--status-file", st1, "--report-ms", "20"});
+  Child d2({simdrive, "--bus", kIface, "--node", "2", "--status-file", st2, "--report-ms", "20"});
+  ASSERT_TRUE(d1.ok() && d2.ok());
+  // Wait (bounded) until both drives are up: their status files appear after their first loop.
+  MonotonicClock clock;
+  const Timestamp wait_end = clock.now() + seconds(10);
+  while ((::access(st1.c_str(), R_OK) || ::access(st2.c_str(), R_OK)) && clock.now() < wait_end)
+    clock.sleep_until(clock.now() + milliseconds(10));
+  ASSERT_EQ(::access(st1.c_str(), R_OK), 0) << "simdrive 1 did not start";
+  ASSERT_EQ(::access(st2.c_str(), R_OK), 0) << "simdrive 2 did not start";
+
+  auto bus = OpenMasterBus();
+  ASSERT_TRUE(bus);
+  const WheelGeometry g = HilMaster::TestOptions().geometry;
+  {
+    HilMaster m(*bus);
+    ASSERT_TRUE(m.master.start().ok());
+    // Bring-up: NMT reset, SDO configuration, NMT start, ladder.
+    ASSERT_TRUE(m.run_until([&] { return m.moving(); }, seconds(10), 0, 0))
+        << "drives not enabled; stop reasons 0x" << std::hex << m.master.state().stop_reasons;
+
+    // Velocity profile, then stand still and compare odometry with the plants.
+    m.run_for(milliseconds(300), 0, 0);
+    const Odometry o0 = m.master.odometry();
+    const double l0 = StatusNumber(st1, "true_position_counts");
+    const double r0 = StatusNumber(st2, "true_position_counts");
+    m.run_for(seconds(1), 4.0, 4.0);
+    m.run_for(seconds(1), 2.0, 5.0);
+    m.run_for(milliseconds(800), 0.0, 0.0);
+    const Odometry o1 = m.master.odometry();
+    const double l1 = StatusNumber(st1, "true_position_counts");
+    const double r1 = StatusNumber(st2, "true_position_counts");
+    const double true_l = g.counts_to_rad(l1 - l0), true_r = -g.counts_to_rad(r1 - r0);
+    EXPECT_GT(true_l, 4.0) << "the left wheel did not move";
+    EXPECT_NEAR(o1.left_wheel_rad - o0.left_wheel_rad, true_l, g.counts_to_rad(3));
+    EXPECT_NEAR(o1.right_wheel_rad - o0.right_wheel_rad, true_r, g.counts_to_rad(3));
+    EXPECT_GT(o1.theta_rad - o0.theta_rad, 0.1);
+
+    // A drive fault (SIGUSR1 -> EMCY 0x2310): both wheels stop, the master resets and goes on.
+    m.run_for(milliseconds(300), 3.0, 3.0);
+    d1.signal(SIGUSR1);
+    EXPECT_TRUE(
+        m.run_until([&] { return (m.master.state().stop_reasons & stop::kDriveFault) != 0; },
+                    seconds(2), 3, 3));
+    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(5), 3, 3)) << "no recovery";
+    EXPECT_GE(m.master.state().drives[0].fault_resets, 1u);
+
+    // A reboot (SIGUSR2): boot-up seen, reconfigured, going again.
+    d2.signal(SIGUSR2);
+    EXPECT_TRUE(m.run_until([&] { return !m.moving(); }, seconds(2), 3, 3));
+    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(5), 3, 3)) << "no reconfiguration";
+    EXPECT_EQ(m.master.state().drives[1].configurations, 2u);
+
+    // Error frames (vcan makes none: injected in the master's view): bus-off stops, then recovery.
+    m.faulty.inject_error(can::MakeErrorFrame(CAN_ERR_BUSOFF));
+    EXPECT_TRUE(m.run_until([&] { return m.master.state().bus_off; }, seconds(1), 3, 3));
+    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(3), 3, 3));
+    m.faulty.inject_error(can::MakeErrorFrame(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_PASSIVE));
+    m.faulty.inject_enobufs(5);
+    m.run_for(milliseconds(300), 3.0, 3.0);
+    EXPECT_TRUE(m.moving());
+
+    // The master dies with the wheels turning (no shutdown): the drives' heartbeat consumers
+    // must stop them by themselves.
+    m.run_for(milliseconds(500), 3.0, 3.0);
+    ASSERT_TRUE(m.moving());
+  }
+  const Timestamp died = clock.now();
+  bool stopped = false;
+  while (clock.now() - died < seconds(3) && !stopped) {
+    clock.sleep_until(clock.now() + milliseconds(20));
+    stopped = StatusString(st1, "power") == "fault" && StatusString(st2, "power") == "fault" &&
+              std::abs(StatusNumber(st1, "velocity_counts_per_s")) < 1 &&
+              std::abs(StatusNumber(st2, "velocity_counts_per_s")) < 1;
+  }
+  EXPECT_TRUE(stopped) << "wheels still turning after the master died";
+  EXPECT_GE(StatusNumber(st1, "consumer_timeouts"), 1);
+
+  // A new master (the daemon restarted) brings the faulted drives back.
+  {
+    HilMaster m(*bus);
+    ASSERT_TRUE(m.master.start().ok());
+    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(10), 0, 0));
+    m.run_for(milliseconds(500), 2.0, 2.0);
+    m.master.shutdown(clock.now());
+    EXPECT_TRUE(m.run_until([&] { return m.master.shut_down(); }, seconds(3), 0, 0));
+  }
+  d1.stop();
+  d2.stop();
+  candump.stop();
+
+  // The recorded bus: the whole sequence, with SYNC at 10 ms, and the consumer's reaction time.
+  std::ifstream in(log);
+  std::vector<can::CanFrameEvent> trace;
+  std::string line;
+  size_t bad_lines = 0;
+  while (std::getline(in, line)) {
+    auto r = can::ParseCandumpLine(line);
+    if (r.ok())
+      trace.push_back(r->event);
+    else
+      ++bad_lines;
+  }
+  EXPECT_EQ(bad_lines, 0u);
+  ASSERT_GT(trace.size(), 1000u) << "candump recorded too little: " << log;
+  TraceExpectations want;
+  want.sync_period_tolerance = 0.3;
+  const TraceReport report = CheckCia402Trace(trace, want);
+  EXPECT_TRUE(report.ok()) << report.summary();
+  std::printf("candump: %zu frames; %s\n", trace.size(), report.summary().c_str());
+
+  // Last master heartbeat before the first heartbeat-loss EMCY, and that EMCY.
+  Timestamp last_hb{0}, emcy{0};
+  for (const auto& e : trace) {
+    if (e.is_error()) continue;
+    if (e.id() == cob::kHeartbeat + 0x7F) last_hb = e.timestamp;
+    if ((e.id() == cob::kEmcy + 1 || e.id() == cob::kEmcy + 2) && e.frame.len == 8 &&
+        GetU16(e.frame.data) == emcy::kHeartbeatLost) {
+      emcy = e.timestamp;
+      break;
+    }
+  }
+  ASSERT_GT(emcy.count(), 0) << "no EMCY 0x8130 recorded";
+  const double reaction_ms = ToMillis(emcy - last_hb);
+  std::printf("heartbeat consumer reaction: %.1f ms after the last master heartbeat\n",
+              reaction_ms);
+  EXPECT_GE(reaction_ms, 300.0);
+  EXPECT_LE(reaction_ms, 400.0);
+}
+
+}  // namespace
+}  // namespace omninav::motor::testing
