@@ -11,6 +11,7 @@
 // true position in counts, velocity, power and NMT state, counters.
 #include <sys/signalfd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -164,24 +165,21 @@ int main(int argc, char** argv) {
   sim::SimDrive drive(**bus, o, t0);
   OMNI_INFO("simdrive", "node %d on %s", f.node, f.bus.c_str());
 
-  const Duration tick = milliseconds(1);
-  Timestamp next = t0 + tick;
+  // Sleep until a frame arrives or a timer of the drive is due (at most 5 ms, for the ramps):
+  // no fixed fast tick, so several drives fit in a slow emulated VM.
   Timestamp next_report = t0;
   bool fault_done = false, reboot_done = false, die_done = false;
   bool running = true;
   while (running) {
     Timestamp now = clock.now();
-    if (now < next) {
-      const int rc = (*bus)->wait(next - now);
+    const Timestamp due = std::min(drive.next_deadline(milliseconds(5)), next_report);
+    if (due > now) {
+      const int rc = (*bus)->wait(due - now);
       if (rc < 0 && rc != -EINTR && rc != -EAGAIN) OMNI_DEBUG("simdrive", "wait: %d", rc);
     }
     now = clock.now();
-    drive.process_bus();
-    if (now >= next) {
-      drive.step(now);
-      next += tick;
-      if (next <= now) next = now + tick;
-    }
+    drive.process_bus();  // frames first: a SYNC samples the plant at its own timestamp
+    drive.step(now);
     const long since_ms = static_cast<long>(ToMillis(now - t0));
     if (!fault_done && f.fault_at_ms >= 0 && since_ms >= f.fault_at_ms) {
       fault_done = true;

@@ -106,8 +106,10 @@ struct Endpoint final : public CanBus {
     }
     if (!event.valid()) return -EBADF;
     pollfd p{event.get(), POLLIN, 0};
-    const int ms = static_cast<int>(std::chrono::ceil<std::chrono::milliseconds>(timeout).count());
-    const int rc = ::poll(&p, 1, ms < 0 ? 0 : ms);
+    const int64_t ns = timeout.count() < 0 ? 0 : timeout.count();
+    const timespec ts{static_cast<time_t>(ns / 1'000'000'000),
+                      static_cast<long>(ns % 1'000'000'000)};
+    const int rc = ::ppoll(&p, 1, &ts, nullptr);
     if (rc < 0) return -errno;
     return rc;
   }

@@ -172,10 +172,12 @@ int SocketCanBus::receive(CanFrameEvent* out) {
 int SocketCanBus::wait(Duration timeout) {
   maybe_reopen();
   pollfd p{fd_.get(), POLLIN, 0};
-  const auto ms = std::chrono::ceil<std::chrono::milliseconds>(timeout).count();
+  // ppoll: nanosecond timeouts, so a loop waking for a 10 ms SYNC is not rounded to whole ms.
+  const int64_t ns = timeout.count() < 0 ? 0 : timeout.count();
+  const timespec ts{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
   int rc;
   do {
-    rc = ::poll(&p, 1, ms < 0 ? 0 : static_cast<int>(ms));
+    rc = ::ppoll(&p, 1, &ts, nullptr);
   } while (rc < 0 && errno == EINTR);
   if (rc < 0) return -errno;
   // POLLERR carries sk_err (ENETDOWN); receive() reports it.

@@ -1,5 +1,6 @@
 #include "drivers/motor/odometry.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -40,8 +41,10 @@ void OdometryIntegrator::update(Timestamp stamp, int32_t left_counts, int32_t ri
   auto delta = [](int32_t now, int32_t before) {
     return static_cast<int32_t>(static_cast<uint32_t>(now) - static_cast<uint32_t>(before));
   };
+  // The bound uses at least half a second: the stamps are the master's SYNC times, and a drive
+  // that was stalled may have sampled later than its SYNC; only a restart-sized jump is refused.
   const double max_counts =
-      g_.radps_to_counts_per_s(g_.max_wheel_speed_radps) * (dt > 0 ? dt : 0.0) + 2.0;
+      g_.radps_to_counts_per_s(g_.max_wheel_speed_radps) * std::max(dt, 0.5) + 2.0;
   double d_left_rad = 0.0, d_right_rad = 0.0;
   bool moved = have_left_ && have_right_ && dt > 0.0;
   if (moved) {

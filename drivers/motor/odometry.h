@@ -3,8 +3,8 @@
 // Both drives sample their position actual (0x6064) at the same SYNC, so one update takes the two
 // positions of one SYNC and the SYNC's time. Positions are absolute i32 encoder counts: the delta
 // is taken modulo 2^32, so the counter wrapping around is invisible. A jump no wheel could make in
-// the interval (a drive rebooted and restarted from zero, a corrupted frame) is rejected and only
-// re-bases the wheel, it never moves the pose.
+// the interval (at least 0.5 s at max_wheel_speed_radps: a drive rebooted and restarted from zero
+// unseen, a corrupted frame) is rejected and only re-bases the wheel, it never moves the pose.
 //
 // Pose uncertainty follows the classic model (Siegwart & Nourbakhsh, "Introduction to Autonomous
 // Mobile Robots", 5.2.4): each wheel's travel ds gets a variance k * |ds| (slip, uneven floor), and

@@ -1,1 +1,13 @@
-# tests/fuzz
+# tests/fuzz: libFuzzer targets, built only with -DOMNINAV_FUZZ=ON and clang.
+if(OMNINAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "OMNINAV_FUZZ=ON needs clang (CMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_executable(fuzz_cia402_frames fuzz_cia402_frames.cpp)
+  target_compile_options(fuzz_cia402_frames PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_cia402_frames PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_cia402_frames PRIVATE omninav_motor omninav_sim_drive)
+  omninav_target_defaults(fuzz_cia402_frames)
+  add_test(NAME fuzz_cia402_frames COMMAND fuzz_cia402_frames -runs=50000 -max_len=512)
+  set_tests_properties(fuzz_cia402_frames PROPERTIES LABELS fuzz TIMEOUT 600)
+endif()

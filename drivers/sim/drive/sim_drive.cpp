@@ -1,5 +1,6 @@
 #include "drivers/sim/drive/sim_drive.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -244,6 +245,18 @@ void SimDrive::step(Timestamp now) {
       fault_condition_ = false;  // clears once the master is back and resets the fault
     }
   }
+}
+
+Timestamp SimDrive::next_deadline(Duration max_sleep) const {
+  Timestamp t = now_ + max_sleep;
+  if (dead_) return t;
+  if (boot_ == Boot::kBooting) return std::min(t, boot_at_);
+  if (od_.get(od::kProducerHeartbeat, 0) > 0) t = std::min(t, next_heartbeat_);
+  const uint32_t consumer_ms = od_.get(od::kConsumerHeartbeat, 1) & 0xFFFF;
+  if (consumer_armed_ && consumer_ms > 0)
+    t = std::min(t, last_master_heartbeat_ + std::chrono::milliseconds(consumer_ms) +
+                        std::chrono::microseconds(1));
+  return t;
 }
 
 void SimDrive::enter_fault(uint16_t code, uint8_t error_register, Timestamp now) {

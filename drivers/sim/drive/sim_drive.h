@@ -77,6 +77,11 @@ class SimDrive {
   int process_bus();
   void on_frame(const can::CanFrameEvent& ev);
   void step(Timestamp now);
+  // The next time step() has a timer to run (boot-up, heartbeat, consumer timeout), so a real-time
+  // loop can sleep until then or until a frame arrives. Ramps and automatic state changes
+  // (quick stop -> switch-on disabled) need step() at least every few milliseconds while the
+  // wheel moves; `max_sleep` bounds the answer for that.
+  Timestamp next_deadline(Duration max_sleep) const;
 
   // Fault injection.
   void inject_fault(uint16_t error_code, Timestamp now);  // EMCY + fault reaction

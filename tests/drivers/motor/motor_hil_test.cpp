@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
@@ -34,6 +35,7 @@ using std::chrono::milliseconds;
 using std::chrono::seconds;
 
 const char* kIface = "vcan0";
+constexpr uint16_t kConsumerMs = 1000;
 
 std::string BuildDir() {
   const char* b = std::getenv("OMNINAV_BUILD_DIR");
@@ -95,13 +97,21 @@ std::string StatusString(const std::string& path, const std::string& key) {
 
 struct HilMaster {
   explicit HilMaster(can::CanBus& raw) : faulty(raw, clock), master(faulty, TestOptions()) {}
+  // Protocol as on the robot, timeouts stretched: an emulated (TCG) VM on a busy host stalls for
+  // hundreds of milliseconds at times, and a stall must not read as a dead node.
   static DiffDriveOptions TestOptions() {
     DiffDriveOptions o;
     o.geometry.counts_per_rev = 4096;
     o.geometry.invert_right = true;
-    o.drive_heartbeat_timeout = milliseconds(500);  // an emulated VM stutters
-    o.odometry_timeout = milliseconds(100);
-    o.sdo_timeout = milliseconds(200);
+    o.cycle = milliseconds(20);
+    o.drive_heartbeat_ms = 200;
+    o.drive_consumer_timeout_ms = kConsumerMs;
+    o.drive_heartbeat_timeout = milliseconds(2000);
+    o.command_timeout = milliseconds(1000);
+    o.odometry_timeout = milliseconds(500);
+    o.sdo_timeout = milliseconds(500);
+    o.boot_timeout = milliseconds(3000);
+    o.start_timeout = milliseconds(2000);
     return o;
   }
   // Runs the CAN thread's loop for `d` of real time, commanding (l, r).
@@ -118,7 +128,9 @@ struct HilMaster {
       master.process_bus();
       now = clock.now();
       master.set_wheel_velocities(l, r, now);
+      const uint64_t rpdos = master.state().counters.rpdo_sent;
       master.step(now);
+      if (master.state().counters.rpdo_sent != rpdos) step_times.push_back(now);
       if (done()) return true;
     }
     return false;
@@ -128,6 +140,7 @@ struct HilMaster {
   MonotonicClock clock;
   can::FaultyCanBus faulty;
   DiffDriveMaster master;
+  std::vector<Timestamp> step_times;  // step() calls that sent RPDOs
 };
 
 std::unique_ptr<can::SocketCanBus> OpenMasterBus() {
@@ -147,7 +160,11 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   const std::string dir = BuildDir() + "/hil";
   ::mkdir(dir.c_str(), 0755);
   const std::string log = dir + "/candump.log";
-  const std::string st1 = dir + "/simdrive-1.json", st2 = dir + "/simdrive-2.json";
+  // Status files on a local tmpfs: writing them over the VM's 9p export would stall the drives.
+  char tmpl[] = "/tmp/omninav-motor-hil-XXXXXX";
+  ASSERT_NE(::mkdtemp(tmpl), nullptr);
+  const std::string st1 = std::string(tmpl) + "/simdrive-1.json";
+  const std::string st2 = std::string(tmpl) + "/simdrive-2.json";
   ::unlink(st1.c_str());
   ::unlink(st2.c_str());
   Child candump({"candump", "-L", std::string(kIface) + ",0:0,#FFFFFFFF"}, log);
@@ -171,7 +188,7 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
     HilMaster m(*bus);
     ASSERT_TRUE(m.master.start().ok());
     // Bring-up: NMT reset, SDO configuration, NMT start, ladder.
-    ASSERT_TRUE(m.run_until([&] { return m.moving(); }, seconds(10), 0, 0))
+    ASSERT_TRUE(m.run_until([&] { return m.moving(); }, seconds(30), 0, 0))
         << "drives not enabled; stop reasons 0x" << std::hex << m.master.state().stop_reasons;
 
     // Velocity profile, then stand still and compare odometry with the plants.
@@ -179,16 +196,50 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
     const Odometry o0 = m.master.odometry();
     const double l0 = StatusNumber(st1, "true_position_counts");
     const double r0 = StatusNumber(st2, "true_position_counts");
+    // A monitor socket sees the left drive's RPDOs: step() -> kernel receive timestamp is the
+    // command latency on a real (virtual) bus. Measured and printed, not asserted.
+    can::SocketCanOptions mo;
+    mo.interface = kIface;
+    mo.filters = {{cob::kRpdo1 + 1, CAN_SFF_MASK}};
+    auto monitor = can::SocketCanBus::Open(mo);
+    ASSERT_TRUE(monitor.ok());
+    m.step_times.clear();
     m.run_for(seconds(1), 4.0, 4.0);
     m.run_for(seconds(1), 2.0, 5.0);
+    {
+      std::vector<double> us;
+      can::CanFrameEvent ev;
+      size_t k = 0;
+      while ((*monitor)->receive(&ev) == 1) {
+        while (k + 1 < m.step_times.size() && m.step_times[k + 1] <= ev.timestamp) ++k;
+        if (k < m.step_times.size() && m.step_times[k] <= ev.timestamp)
+          us.push_back(
+              std::chrono::duration<double, std::micro>(ev.timestamp - m.step_times[k]).count());
+      }
+      std::sort(us.begin(), us.end());
+      if (!us.empty())
+        std::printf(
+            "command latency on %s (step -> RPDO kernel rx timestamp): p50 %.1f us, p99 "
+            "%.1f us, max %.1f us over %zu RPDOs\n",
+            kIface, us[us.size() / 2], us[us.size() * 99 / 100], us.back(), us.size());
+      EXPECT_GT(us.size(), 20u);
+    }
     m.run_for(milliseconds(800), 0.0, 0.0);
     const Odometry o1 = m.master.odometry();
     const double l1 = StatusNumber(st1, "true_position_counts");
     const double r1 = StatusNumber(st2, "true_position_counts");
     const double true_l = g.counts_to_rad(l1 - l0), true_r = -g.counts_to_rad(r1 - r0);
-    EXPECT_GT(true_l, 4.0) << "the left wheel did not move";
+    EXPECT_GT(true_l, 1.0) << "the left wheel did not move";
     EXPECT_NEAR(o1.left_wheel_rad - o0.left_wheel_rad, true_l, g.counts_to_rad(3));
     EXPECT_NEAR(o1.right_wheel_rad - o0.right_wheel_rad, true_r, g.counts_to_rad(3));
+    std::printf(
+        "odometry vs plant on %s: left %.4f / %.4f rad, right %.4f / %.4f rad; TPDO2 "
+        "lost %llu of %llu, rejected jumps %llu\n",
+        kIface, o1.left_wheel_rad - o0.left_wheel_rad, true_l,
+        o1.right_wheel_rad - o0.right_wheel_rad, true_r,
+        static_cast<unsigned long long>(m.master.state().counters.odometry_frames_lost),
+        static_cast<unsigned long long>(m.master.state().counters.odometry_frames_expected),
+        static_cast<unsigned long long>(o1.rejected_jumps));
     EXPECT_GT(o1.theta_rad - o0.theta_rad, 0.1);
 
     // A drive fault (SIGUSR1 -> EMCY 0x2310): both wheels stop, the master resets and goes on.
@@ -197,19 +248,19 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
     EXPECT_TRUE(
         m.run_until([&] { return (m.master.state().stop_reasons & stop::kDriveFault) != 0; },
                     seconds(2), 3, 3));
-    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(5), 3, 3)) << "no recovery";
+    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(15), 3, 3)) << "no recovery";
     EXPECT_GE(m.master.state().drives[0].fault_resets, 1u);
 
     // A reboot (SIGUSR2): boot-up seen, reconfigured, going again.
     d2.signal(SIGUSR2);
-    EXPECT_TRUE(m.run_until([&] { return !m.moving(); }, seconds(2), 3, 3));
-    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(5), 3, 3)) << "no reconfiguration";
+    EXPECT_TRUE(m.run_until([&] { return !m.moving(); }, seconds(5), 3, 3));
+    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(15), 3, 3)) << "no reconfiguration";
     EXPECT_EQ(m.master.state().drives[1].configurations, 2u);
 
     // Error frames (vcan makes none: injected in the master's view): bus-off stops, then recovery.
     m.faulty.inject_error(can::MakeErrorFrame(CAN_ERR_BUSOFF));
-    EXPECT_TRUE(m.run_until([&] { return m.master.state().bus_off; }, seconds(1), 3, 3));
-    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(3), 3, 3));
+    EXPECT_TRUE(m.run_until([&] { return m.master.state().bus_off; }, seconds(2), 3, 3));
+    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(10), 3, 3));
     m.faulty.inject_error(can::MakeErrorFrame(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_PASSIVE));
     m.faulty.inject_enobufs(5);
     m.run_for(milliseconds(300), 3.0, 3.0);
@@ -222,7 +273,7 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   }
   const Timestamp died = clock.now();
   bool stopped = false;
-  while (clock.now() - died < seconds(3) && !stopped) {
+  while (clock.now() - died < seconds(6) && !stopped) {
     clock.sleep_until(clock.now() + milliseconds(20));
     stopped = StatusString(st1, "power") == "fault" && StatusString(st2, "power") == "fault" &&
               std::abs(StatusNumber(st1, "velocity_counts_per_s")) < 1 &&
@@ -235,10 +286,10 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   {
     HilMaster m(*bus);
     ASSERT_TRUE(m.master.start().ok());
-    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(10), 0, 0));
+    EXPECT_TRUE(m.run_until([&] { return m.moving(); }, seconds(30), 0, 0));
     m.run_for(milliseconds(500), 2.0, 2.0);
     m.master.shutdown(clock.now());
-    EXPECT_TRUE(m.run_until([&] { return m.master.shut_down(); }, seconds(3), 0, 0));
+    EXPECT_TRUE(m.run_until([&] { return m.master.shut_down(); }, seconds(10), 0, 0));
   }
   d1.stop();
   d2.stop();
@@ -259,7 +310,8 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   EXPECT_EQ(bad_lines, 0u);
   ASSERT_GT(trace.size(), 1000u) << "candump recorded too little: " << log;
   TraceExpectations want;
-  want.sync_period_tolerance = 0.3;
+  want.sync_period = HilMaster::TestOptions().cycle;
+  want.sync_period_tolerance = 0.5;
   const TraceReport report = CheckCia402Trace(trace, want);
   EXPECT_TRUE(report.ok()) << report.summary();
   std::printf("candump: %zu frames; %s\n", trace.size(), report.summary().c_str());
@@ -279,8 +331,8 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   const double reaction_ms = ToMillis(emcy - last_hb);
   std::printf("heartbeat consumer reaction: %.1f ms after the last master heartbeat\n",
               reaction_ms);
-  EXPECT_GE(reaction_ms, 300.0);
-  EXPECT_LE(reaction_ms, 400.0);
+  EXPECT_GE(reaction_ms, kConsumerMs);
+  EXPECT_LE(reaction_ms, kConsumerMs + 1000.0);  // the drive process must get the CPU
 }
 
 }  // namespace

@@ -79,10 +79,10 @@ TEST(Odometry, ImpossibleJumpsAreRejectedAndRebased) {
   odo.update(Ms(0), 1000, -1000);
   odo.update(Ms(10), 1010, -1010);
   const double x = odo.odometry().x_m;
-  odo.update(Ms(20), 0, -1020);  // left drive restarted from zero
+  odo.update(Ms(20), 1010 - 200000, -1020);  // left drive restarted elsewhere
   EXPECT_EQ(odo.odometry().rejected_jumps, 1u);
   EXPECT_DOUBLE_EQ(odo.odometry().x_m, x);
-  odo.update(Ms(30), 10, -1030);  // and goes on from the new base
+  odo.update(Ms(30), 1010 - 200000 + 10, -1030);  // and goes on from the new base
   EXPECT_GT(odo.odometry().x_m, x);
   EXPECT_NEAR(odo.odometry().theta_rad, 0.0, 1e-12);
 }
