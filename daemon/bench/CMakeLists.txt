@@ -21,6 +21,8 @@ add_executable(omninav-bench
   bench_faults.cpp
   micro_render.cpp
   bench_capture.cpp
+  bench_can.cpp
+  micro_can.cpp
 )
 target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchmark nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav-bench)
@@ -29,6 +31,7 @@ target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
 # mission: teach-and-roam and the fault scenarios (bench_roam.cpp, bench_faults.cpp).
 target_link_libraries(omninav-bench PRIVATE omninav_roam)
 target_link_libraries(omninav-bench PRIVATE omninav_v4l2)
+target_link_libraries(omninav-bench PRIVATE omninav_motor omninav_sim_drive)
 # map: Dijkstra planning and localization benchmarks (nav/map, nav/localization).
 target_sources(omninav-bench PRIVATE bench_plan.cpp)
 target_link_libraries(omninav-bench PRIVATE omninav_topo_graph)

@@ -62,6 +62,10 @@ omninav_add_fuzzer(fuzz_world SOURCES fuzz_world.cpp LIBS omninav_sim_world
 # kept in crashers/map_blob-descriptor-rows-overflow); storage now compares by division.
 omninav_add_fuzzer(fuzz_map_blob SOURCES fuzz_map_blob.cpp LIBS omninav_storage
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/map_blob)
+# motor: the CiA 402 master's and the simulated drive's frame handling.
+omninav_add_fuzzer(fuzz_cia402_frames SOURCES fuzz_cia402_frames.cpp
+  LIBS omninav_motor omninav_sim_drive omninav_can omninav_cia402 omninav_odometry omninav_base
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/cia402)
 
 # Other modules add their fuzzers above this line.
 
