@@ -19,3 +19,5 @@ target_link_libraries(omninav-bench PRIVATE omninav_topo_graph)
 # statemachine: stereo obstacle pipeline and state-machine step cost (nav/obstacle, nav/statemachine).
 target_sources(omninav-bench PRIVATE bench_obstacle.cpp)
 target_link_libraries(omninav-bench PRIVATE omninav_obstacle_stereo omninav_statemachine)
+target_sources(omninav-bench PRIVATE bench_localize.cpp)
+target_link_libraries(omninav-bench PRIVATE omninav_localization omninav_vision omninav_sim_world)

@@ -1,0 +1,380 @@
+// `omninav-bench localize --world FILE[,FILE...] [--nodes N] [--queries Q] [--light NAME]
+//  [--query-light NAME] [--db PATH] [--max-features F] [--shortlist K] [--seed S] [--json FILE]`
+//
+// Localization against a map of N nodes rendered in the simulated worlds.
+//
+// The map (built once and cached at --db, default build/bench-localize-<N>-<light>.db; rebuilt
+// when its recorded parameters differ): node positions on a regular grid over every world's free
+// floor (>= 0.3 m from walls and furniture), the spacing chosen so the worlds together hold N
+// places; each node gets a random heading, the world's people at a random time, and is rendered
+// by the simulator's omnidirectional renderer (default OmniCalibration) in lighting --light,
+// unwrapped and run through nav/vision's FeatureExtractor (SIFT, at most --max-features, on a
+// half-resolution band: detection_scale 0.5). Stored with a 180 x 45 thumbnail as its panorama
+// (the full panorama would add ~30 KB per node and nothing the benchmark reads). Every AddNode is
+// timed (commit included, synchronous=FULL). Then the localization index is built
+// (BuildMapIndex: vocabulary tree 10 x 4 trained on the map's own descriptors).
+//
+// Timed: (1) opening the map read-only with quick_check plus loading the localizer (vocabulary
+// and word ids), (2) Localize() per query. Queries are rendered at node positions (uniformly
+// chosen nodes) with a new random heading (the robot arrives facing anywhere), the people at a
+// different time, new sensor noise, lighting --query-light. top1: the best-ranked candidate is
+// the node the query was rendered at; wrong_accepted: accepted, but another node.
+#include <time.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "daemon/bench/args.h"
+#include "daemon/bench/bench_command.h"
+#include "drivers/camera/omni_calibration.h"
+#include "drivers/sim/omni_renderer.h"
+#include "drivers/sim/people.h"
+#include "drivers/sim/world.h"
+#include "nav/localization/map_index.h"
+#include "nav/vision/feature_extractor.h"
+#include "nav/vision/panorama.h"
+#include "storage/map_store.h"
+
+namespace omninav::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double CpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+double Pct(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+}
+
+struct Place {
+  size_t world = 0;
+  sim::Pose2D pose;
+};
+
+// Grid positions over every world's free floor, spacing chosen so that there are >= n.
+std::vector<Place> PlanPlaces(const std::vector<sim::World>& worlds, size_t n, std::mt19937& rng) {
+  auto grid = [&](double s) {
+    std::vector<Place> out;
+    for (size_t w = 0; w < worlds.size(); ++w) {
+      const sim::Vec2 lo = worlds[w].min_corner(), hi = worlds[w].max_corner();
+      for (double y = lo.y + s / 2; y < hi.y; y += s)
+        for (double x = lo.x + s / 2; x < hi.x; x += s)
+          if (worlds[w].Clearance({x, y}) >= 0.3) out.push_back({w, {x, y, 0}});
+    }
+    return out;
+  };
+  double lo = 0.05, hi = 5.0;
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (grid(mid).size() >= n ? lo : hi) = mid;
+  }
+  std::vector<Place> places = grid(lo);
+  std::shuffle(places.begin(), places.end(), rng);  // which n of the grid points: spread evenly
+  places.resize(std::min(places.size(), n));
+  std::uniform_real_distribution<double> heading(-M_PI, M_PI);
+  for (Place& p : places) p.pose.heading_rad = heading(rng);
+  std::sort(places.begin(), places.end(), [](const Place& a, const Place& b) {
+    return a.world != b.world
+               ? a.world < b.world
+               : (a.pose.y_m != b.pose.y_m ? a.pose.y_m < b.pose.y_m : a.pose.x_m < b.pose.x_m);
+  });
+  return places;
+}
+
+class ViewMaker {
+ public:
+  ViewMaker(const std::vector<sim::World>& worlds, int max_features) : worlds_(worlds) {
+    for (const sim::World& w : worlds) {
+      renderers_.emplace_back(w, calib_);
+      people_.emplace_back(w);
+    }
+    auto unwrap = Unwrapper::Create(calib_);
+    unwrapper_ = std::make_unique<Unwrapper>(std::move(*unwrap));
+    FeatureOptions fo;
+    fo.max_features = max_features;
+    fo.detection_scale = 0.5;
+    extractor_ = std::make_unique<FeatureExtractor>(std::move(*FeatureExtractor::Create(fo)));
+  }
+  Status Make(const Place& p, const std::string& light, double people_time_s, uint64_t noise,
+              FeatureSet& out, cv::Mat& panorama) {
+    sim::SceneState scene;
+    scene.light = light;
+    scene.people = people_[p.world].At(people_time_s);
+    scene.noise_seed = noise;
+    if (Status s = renderers_[p.world].Render(p.pose, scene, raw_); !s.ok()) return s;
+    if (Status s = unwrapper_->Unwrap(raw_, panorama); !s.ok()) return s;
+    auto fs = extractor_->Extract(panorama, unwrapper_->geometry());
+    if (!fs) return fs.take_status();
+    out = std::move(*fs);
+    return Status::Ok();
+  }
+
+ private:
+  const std::vector<sim::World>& worlds_;
+  OmniCalibration calib_;
+  std::vector<sim::OmniRenderer> renderers_;
+  std::vector<sim::PeopleSim> people_;
+  std::unique_ptr<Unwrapper> unwrapper_;
+  std::unique_ptr<FeatureExtractor> extractor_;
+  cv::Mat raw_;
+};
+
+int Fail(const std::string& msg) {
+  std::fprintf(stderr, "localize: %s\n", msg.c_str());
+  return 1;
+}
+
+int RunLocalize(const std::vector<std::string>& argv) {
+  auto args = Args::Parse(argv, {"world", "nodes", "queries", "light", "query-light", "db",
+                                 "max-features", "shortlist", "seed", "json"});
+  if (!args) return Fail(args.status().message());
+  if (!args->has("world")) {
+    std::fprintf(stderr,
+                 "usage: omninav-bench localize --world FILE[,FILE...] [--nodes N] [--queries Q] "
+                 "[--light NAME] [--query-light NAME] [--db PATH] [--max-features F] "
+                 "[--shortlist K] [--seed S] [--json FILE]\n");
+    return 2;
+  }
+  auto nodes_n = args->integer("nodes", 10000);
+  auto queries_n = args->integer("queries", 200);
+  auto max_features = args->integer("max-features", 250);
+  auto shortlist = args->integer("shortlist", 12);
+  auto seed = args->integer("seed", 1);
+  for (auto* r : {&nodes_n, &queries_n, &max_features, &shortlist, &seed})
+    if (!r->ok()) return Fail(r->status().message());
+  if (*nodes_n < 2 || *queries_n < 1 || *max_features < 10 || *shortlist < 1)
+    return Fail("--nodes >= 2, --queries >= 1, --max-features >= 10, --shortlist >= 1");
+  const std::string light = args->str("light", "day");
+  const std::string query_light = args->str("query-light", light);
+
+  std::vector<std::string> world_files;
+  {
+    std::stringstream ss(args->str("world"));
+    std::string item;
+    while (std::getline(ss, item, ',')) world_files.push_back(item);
+  }
+  std::vector<sim::World> worlds;
+  std::string world_names;
+  for (const std::string& f : world_files) {
+    auto w = sim::LoadWorld(f);
+    if (!w) return Fail(w.status().message());
+    if (!w->lights.count(light) || !w->lights.count(query_light))
+      return Fail(f + ": has no light '" + (w->lights.count(light) ? query_light : light) + "'");
+    world_names += (world_names.empty() ? "" : ",") + w->name;
+    worlds.push_back(std::move(*w));
+  }
+  const char* build_dir = std::getenv("OMNINAV_BUILD_DIR");
+  const std::string db_path =
+      args->str("db", std::string(build_dir ? build_dir : ".") + "/bench-localize-" +
+                          std::to_string(*nodes_n) + "-" + light + ".db");
+  // What the cached map was made from; a mismatch rebuilds it.
+  const std::string recipe = "worlds=" + world_names + ";nodes=" + std::to_string(*nodes_n) +
+                             ";light=" + light + ";max_features=" + std::to_string(*max_features) +
+                             ";seed=" + std::to_string(*seed) + ";detection_scale=0.5;v1";
+
+  std::mt19937 rng(static_cast<uint32_t>(*seed));
+  const std::vector<Place> places = PlanPlaces(worlds, static_cast<size_t>(*nodes_n), rng);
+  if (places.size() < static_cast<size_t>(*nodes_n))
+    return Fail("the worlds' free floor holds only " + std::to_string(places.size()) + " places");
+  ViewMaker views(worlds, static_cast<int>(*max_features));
+
+  bool cached = false;
+  std::vector<double> add_ms;
+  double build_index_ms = 0;
+  if (std::filesystem::exists(db_path)) {
+    auto store = storage::MapStore::Open(db_path, {.read_only = true});
+    if (store) {
+      auto meta = store->Metadata();
+      cached = meta && meta->count("bench_recipe") && meta->at("bench_recipe") == recipe &&
+               meta->count("bench_complete");
+    }
+    if (!cached) {
+      std::printf("localize: %s was made differently (or is incomplete); rebuilding\n",
+                  db_path.c_str());
+      std::filesystem::remove(db_path);
+    }
+  }
+  if (!cached) {
+    auto store = storage::MapStore::Open(db_path, {.create_if_missing = true});
+    if (!store) return Fail(store.status().message());
+    if (Status s = store->SetMetadata("bench_recipe", recipe); !s.ok()) return Fail(s.message());
+    std::uniform_real_distribution<double> t_people(0, 600);
+    const auto t_build = Clock::now();
+    for (size_t i = 0; i < places.size(); ++i) {
+      FeatureSet fs;
+      cv::Mat pano;
+      if (Status s = views.Make(places[i], light, t_people(rng), 1000003ull * i + 7, fs, pano);
+          !s.ok())
+        return Fail(s.message());
+      storage::NodeRecord node;
+      node.name = worlds[places[i].world].name + "-" + std::to_string(i);
+      node.pose = {places[i].pose.x_m, places[i].pose.y_m, places[i].pose.heading_rad};
+      node.features = std::move(fs);
+      cv::Mat thumb;
+      cv::resize(pano, thumb, cv::Size(180, 45), 0, 0, cv::INTER_AREA);
+      cv::imencode(".png", thumb, node.panorama_png);
+      node.capture.lighting = light;
+      node.capture.mean_intensity = cv::mean(pano)[0];
+      node.capture.extra_json = "{\"world\":\"" + worlds[places[i].world].name + "\"}";
+      const auto t0 = Clock::now();
+      auto id = store->AddNode(node);
+      add_ms.push_back(MsSince(t0));
+      if (!id) return Fail(id.status().message());
+      if ((i + 1) % 500 == 0)
+        std::printf("  %zu/%zu nodes (%.0f s)\n", i + 1, places.size(), MsSince(t_build) / 1e3);
+      std::fflush(stdout);
+    }
+    const auto t_idx = Clock::now();
+    auto rep = localization::BuildMapIndex(*store);
+    if (!rep) return Fail(rep.status().message());
+    build_index_ms = MsSince(t_idx);
+    std::printf(
+        "localize: built %s: %zu nodes in %.0f s; index: %zu words from %zu descriptors "
+        "in %.1f s\n",
+        db_path.c_str(), places.size(), MsSince(t_build) / 1e3, rep->words,
+        rep->training_descriptors, build_index_ms / 1e3);
+    std::printf("  AddNode incl. commit: p50 %.2f ms, p99 %.2f ms, max %.2f ms\n", Pct(add_ms, 0.5),
+                Pct(add_ms, 0.99), Pct(add_ms, 1.0));
+    if (Status s = store->SetMetadata("bench_add_node_ms_p50", std::to_string(Pct(add_ms, 0.5)));
+        !s.ok())
+      return Fail(s.message());
+    (void)store->SetMetadata("bench_add_node_ms_p99", std::to_string(Pct(add_ms, 0.99)));
+    if (Status s = store->SetMetadata("bench_complete", "1"); !s.ok()) return Fail(s.message());
+  }
+
+  // (1) Open ready to localize (drop nothing from the page cache: a robot that just booted
+  // would read cold; this is the warm figure, stated so).
+  const auto t_open = Clock::now();
+  auto store = storage::MapStore::Open(db_path, {.read_only = true});
+  if (!store) return Fail(store.status().message());
+  const double quick_check_open_ms = MsSince(t_open);
+  auto reader = storage::MapStore::Open(
+      db_path, {.read_only = true, .check = storage::IntegrityCheck::kQuick});
+  if (!reader) return Fail(reader.status().message());
+  const auto t_load = Clock::now();
+  localization::LocalizerOptions lo;
+  lo.shortlist_size = static_cast<size_t>(*shortlist);
+  auto loc = localization::LoadLocalizer(
+      *store, [&](int64_t id) { return reader->GetFeatures(id); }, lo);
+  if (!loc) return Fail(loc.status().message());
+  const double load_ms = MsSince(t_load);
+  const double open_ms = quick_check_open_ms + load_ms;
+  auto summaries = store->ListNodes();
+  if (!summaries) return Fail(summaries.status().message());
+  auto meta = store->Metadata();
+  std::printf(
+      "localize: %s: %zu nodes, %lld bytes; open with quick_check %.0f ms + load index "
+      "%.0f ms = %.0f ms\n",
+      db_path.c_str(), summaries->size(), static_cast<long long>(store->opened_info().size_bytes),
+      quick_check_open_ms, load_ms, open_ms);
+
+  // (2) Queries.
+  std::uniform_int_distribution<size_t> pick(0, places.size() - 1);
+  std::uniform_real_distribution<double> heading(-M_PI, M_PI), t_people(600, 1200);
+  std::vector<double> ms, cpu, match_ms, fetch_ms;
+  int top1 = 0, accepted = 0, wrong_accepted = 0, in_shortlist = 0;
+  double features_sum = 0;
+  for (long q = 0; q < *queries_n; ++q) {
+    const size_t k = pick(rng);
+    Place p = places[k];
+    p.pose.heading_rad = heading(rng);
+    FeatureSet fs;
+    cv::Mat pano;
+    if (Status s = views.Make(p, query_light, t_people(rng),
+                              77777ull * static_cast<uint64_t>(q) + 5, fs, pano);
+        !s.ok())
+      return Fail(s.message());
+    features_sum += static_cast<double>(fs.size());
+    const int64_t truth = (*summaries)[k].id;
+    const double c0 = CpuMs();
+    const auto t0 = Clock::now();
+    auto r = loc->Localize(fs);
+    ms.push_back(MsSince(t0));
+    cpu.push_back(CpuMs() - c0);
+    if (!r) return Fail(r.status().message());
+    match_ms.push_back(r->match_ms);
+    fetch_ms.push_back(r->fetch_ms);
+    if (!r->candidates.empty() && r->candidates[0].node == truth) ++top1;
+    for (const auto& c : r->candidates)
+      if (c.node == truth) ++in_shortlist;
+    if (r->accepted) {
+      ++accepted;
+      if (r->node != truth) {
+        ++wrong_accepted;
+        std::printf("  WRONG: query at node %lld accepted node %lld (%s)\n",
+                    static_cast<long long>(truth), static_cast<long long>(r->node),
+                    r->reason.c_str());
+      }
+    }
+  }
+  const double nq = static_cast<double>(*queries_n);
+  std::printf(
+      "localize: %zu nodes (%s, mapped in '%s'), %ld queries in '%s' at node positions, "
+      "%.0f features per query\n",
+      summaries->size(), world_names.c_str(), light.c_str(), *queries_n, query_light.c_str(),
+      features_sum / nq);
+  std::printf(
+      "  Localize: p50 %.2f ms, p99 %.2f ms (thread cpu p50 %.2f, p99 %.2f); exact "
+      "matching p50 %.2f ms, feature fetch p50 %.2f ms\n",
+      Pct(ms, 0.5), Pct(ms, 0.99), Pct(cpu, 0.5), Pct(cpu, 0.99), Pct(match_ms, 0.5),
+      Pct(fetch_ms, 0.5));
+  std::printf("  top1 %.1f%%, true node in shortlist %.1f%%, accepted %.1f%%, wrong accepted %d\n",
+              100.0 * top1 / nq, 100.0 * in_shortlist / nq, 100.0 * accepted / nq, wrong_accepted);
+  if (args->has("json")) {
+    nlohmann::json j = {{"nodes", summaries->size()},
+                        {"queries", *queries_n},
+                        {"worlds", world_names},
+                        {"light", light},
+                        {"query_light", query_light},
+                        {"p50_ms", Pct(ms, 0.5)},
+                        {"p99_ms", Pct(ms, 0.99)},
+                        {"cpu_p50_ms", Pct(cpu, 0.5)},
+                        {"cpu_p99_ms", Pct(cpu, 0.99)},
+                        {"top1", top1 / nq},
+                        {"in_shortlist", in_shortlist / nq},
+                        {"accepted", accepted / nq},
+                        {"wrong_accepted", wrong_accepted},
+                        {"shortlist", *shortlist},
+                        {"features_per_query", features_sum / nq},
+                        {"open_ready_ms", open_ms},
+                        {"open_quick_check_ms", quick_check_open_ms},
+                        {"load_index_ms", load_ms},
+                        {"map_bytes", store->opened_info().size_bytes},
+                        {"db", db_path},
+                        {"cached_map", cached}};
+    if (meta && meta->count("bench_add_node_ms_p99")) {
+      j["add_node_ms_p50"] = std::stod(meta->at("bench_add_node_ms_p50"));
+      j["add_node_ms_p99"] = std::stod(meta->at("bench_add_node_ms_p99"));
+    }
+    std::ofstream out(args->str("json"));
+    out << j.dump(2) << "\n";
+    if (!out) return Fail("cannot write " + args->str("json"));
+  }
+  return 0;
+}
+
+}  // namespace
+OMNINAV_BENCH_COMMAND(localize,
+                      "localization against N rendered nodes (--world F --nodes N --queries Q "
+                      "--light L --query-light L --json FILE)",
+                      RunLocalize);
+}  // namespace omninav::bench
