@@ -13,3 +13,10 @@ add_library(omninav_map
 )
 target_link_libraries(omninav_map PUBLIC omninav_topo_graph omninav_storage)
 omninav_target_defaults(omninav_map)
+
+add_library(omninav_map_tools
+  map_export.cpp
+)
+target_link_libraries(omninav_map_tools PUBLIC omninav_map omninav_opencv_core
+  PRIVATE nlohmann_json::nlohmann_json)
+omninav_target_defaults(omninav_map_tools)

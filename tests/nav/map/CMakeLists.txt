@@ -1,3 +1,3 @@
 omninav_add_test(test_topo_map LABELS unit
-  SOURCES topo_graph_test.cpp topo_map_test.cpp
-  LIBS omninav_map)
+  SOURCES topo_graph_test.cpp topo_map_test.cpp map_export_test.cpp
+  LIBS omninav_map omninav_map_tools)
