@@ -8,8 +8,13 @@ add_executable(omninav-bench
   main.cpp
   bench_micro.cpp
   bench_render.cpp
+  bench_homing.cpp
+  homing_grid.cpp
+  homing_plots.cpp
+  homing_fig6.cpp
 )
 target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchmark nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav-bench)
 install(TARGETS omninav-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
+target_link_libraries(omninav-bench PRIVATE omninav_homing omninav_vision)

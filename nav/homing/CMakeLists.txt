@@ -6,6 +6,7 @@ add_library(omninav_homing
   drive_law.cpp
   waypoint_score.cpp
   grid_evaluation.cpp
+  visual_homing.cpp
 )
 target_include_directories(omninav_homing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omninav_homing PUBLIC omninav_base omninav_vision Eigen3::Eigen)

@@ -42,20 +42,25 @@ bool ReturnWalk(const HomeField& field, int start_c, int start_r, int goal_c, in
   const int max_steps = static_cast<int>(std::ceil(2.0 * diagonal));
   int c = start_c, r = start_r;
   if (path) path->assign(1, {c, r});
+  double ux = 0, uy = 0;
   for (int step = 0; step < max_steps; ++step) {
     if (c == goal_c && r == goal_r) return true;
-    if (!field.present(c, r)) return false;
-    const auto& v = field.at(c, r);
-    if (!v) return false;
-    const double n = std::hypot(v->x, v->y);
-    if (n == 0) return false;
-    const double ux = v->x / n, uy = v->y / n;
+    if (field.present(c, r)) {
+      const auto& v = field.at(c, r);
+      if (!v) return false;
+      const double n = std::hypot(v->x, v->y);
+      if (n == 0) return false;
+      ux = v->x / n;
+      uy = v->y / n;
+    } else if (step == 0 || (ux == 0 && uy == 0)) {
+      return false;  // an absent cell with no vector to coast on
+    }
     double best_dist = std::numeric_limits<double>::infinity();
     int bc = -1, br = -1;
     for (int dr = -1; dr <= 1; ++dr) {
       for (int dc = -1; dc <= 1; ++dc) {
         if (dc == 0 && dr == 0) continue;
-        if (!field.present(c + dc, r + dr)) continue;
+        if (!field.inside(c + dc, r + dr)) continue;
         if (dc * ux + dr * uy < 0) continue;  // behind the ray
         const double dist = std::abs(dc * uy - dr * ux);
         if (dist < best_dist) {

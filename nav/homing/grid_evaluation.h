@@ -8,8 +8,10 @@
 //               non-negative projection on it); fail if that neighbour is more than 0.6 cells from
 //               the ray, on a cell without a vector, or after 2 x grid-diagonal steps; succeed on
 //               reaching the goal. RR = successes / non-goal cells.
-// A cell can be absent (inside furniture: not evaluated, not walkable) or present without a
-// vector (homing failed there: AE counts as pi, the worst, and walks through it fail).
+// A cell can be absent (inside furniture: no image, not evaluated) or present without a vector
+// (homing failed there: AE counts as pi, the worst, and walks through it fail). A walk crosses an
+// absent cell on the vector it came with, as a robot keeps its heading across a gap in the
+// database; Vardy's obstacle-free grids never see this case.
 //
 // Thread-safety: plain values and pure functions.
 #pragma once

@@ -75,5 +75,15 @@ TEST(GridEvaluationTest, FailedCellsCountAsPiAndAbsentCellsAreSkipped) {
   EXPECT_EQ(AngularError(GridVector{0, 0}, 0, 0, 1, 1), kPi);
 }
 
+TEST(GridEvaluationTest, WalksCoastAcrossAbsentCellsOnTheirLastVector) {
+  // A row of cells with a gap (furniture) between the start and the goal.
+  HomeField f(6, 1);
+  for (int c : {0, 1, 4, 5}) f.Set(c, 0, GridVector{1, 0});
+  f.Set(5, 0, GridVector{0, 0});  // goal
+  EXPECT_TRUE(ReturnWalk(f, 0, 0, 5, 0));
+  // Starting on an absent cell has nothing to coast on.
+  EXPECT_FALSE(ReturnWalk(f, 2, 0, 5, 0));
+}
+
 }  // namespace
 }  // namespace omninav
