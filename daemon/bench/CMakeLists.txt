@@ -18,3 +18,6 @@ omninav_target_defaults(omninav-bench)
 install(TARGETS omninav-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
 target_link_libraries(omninav-bench PRIVATE omninav_homing omninav_vision)
+# map: Dijkstra planning and localization benchmarks (nav/map, nav/localization).
+target_sources(omninav-bench PRIVATE bench_plan.cpp)
+target_link_libraries(omninav-bench PRIVATE omninav_topo_graph)
