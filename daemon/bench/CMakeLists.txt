@@ -12,6 +12,7 @@ add_executable(omninav-bench
   homing_grid.cpp
   homing_plots.cpp
   homing_fig6.cpp
+  bench_pipeline.cpp
 )
 target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchmark nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav-bench)

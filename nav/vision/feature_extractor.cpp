@@ -61,6 +61,23 @@ Result<FeatureSet> FeatureExtractor::Extract(const cv::Mat& panorama,
     band.colRange(w - m, w).copyTo(padded.colRange(0, m));
     band.colRange(0, m).copyTo(padded.colRange(m + w, 2 * m + w));
   }
+  if (options_.normalize_contrast) {
+    int hist[256] = {};
+    for (int y = 0; y < band.rows; ++y) {
+      const uchar* row = band.ptr<uchar>(y);
+      for (int x = 0; x < band.cols; ++x) ++hist[row[x]];
+    }
+    const long total = static_cast<long>(band.rows) * band.cols;
+    long acc = 0;
+    int lo = 0, hi = 255;
+    for (int v = 0; v < 256; ++v) {
+      acc += hist[v];
+      if (acc <= total / 100) lo = v;
+      if (acc < total - total / 100) hi = v + 1;
+    }
+    hi = std::min(hi, 255);
+    if (hi - lo >= 4) padded.convertTo(padded, CV_8U, 255.0 / (hi - lo), -255.0 * lo / (hi - lo));
+  }
   cv::Mat input = padded;
   const double k = options_.detection_scale;
   if (k < 1.0) cv::resize(padded, input, cv::Size(), k, k, cv::INTER_AREA);

@@ -35,6 +35,10 @@ struct FeatureOptions {
   int wrap_margin_px = 16;
   double detection_scale = 1.0;  // (0, 1]
   double min_size_px = 0.0;      // drop keypoints smaller than this (in panorama px)
+  // Stretch the band linearly so its 1st..99th intensity percentiles span 0..255 before SIFT.
+  // SIFT's contrast threshold is absolute, so a dim scene (night: a third of the light) loses
+  // most keypoints without it; a linear stretch leaves descriptors (normalised) unchanged.
+  bool normalize_contrast = true;
 
   Status Validate() const;
 };
