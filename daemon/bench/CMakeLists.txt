@@ -17,6 +17,11 @@ add_executable(omninav-bench
   main.cpp
   bench_micro.cpp
   bench_render.cpp
+  bench_homing.cpp
+  homing_grid.cpp
+  homing_plots.cpp
+  homing_fig6.cpp
+  bench_pipeline.cpp
   bench_roam.cpp
   bench_faults.cpp
   micro_render.cpp
@@ -28,6 +33,7 @@ target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchm
 omninav_target_defaults(omninav-bench)
 install(TARGETS omninav-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
+target_link_libraries(omninav-bench PRIVATE omninav_homing omninav_vision)
 # mission: teach-and-roam and the fault scenarios (bench_roam.cpp, bench_faults.cpp).
 target_link_libraries(omninav-bench PRIVATE omninav_roam)
 target_link_libraries(omninav-bench PRIVATE omninav_v4l2)
