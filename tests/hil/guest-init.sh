@@ -37,13 +37,20 @@ insmod /modules/v4l2loopback.ko $LOOPBACK_ARGS || fail 101 "insmod v4l2loopback 
 b=$OMNINAV_HIL_BUILD_DIR
 opts=trans=virtio,version=9p2000.L,msize=262144
 mount -t 9p -o "$opts,ro,cache=loose" hostroot /host || fail 102 "cannot mount the host root"
-mount -t 9p -o "$opts,cache=mmap" build "/host$b" || fail 102 "cannot mount the build folder $b"
+# The checkout may live under a place that gets a tmpfs below (CI clones anywhere, /tmp and /root
+# included): keep a view of the source folder outside /host before those mounts hide it.
+s=$OMNINAV_HIL_SOURCE_DIR
+mkdir -p /keep-src && mount -o bind "/host$s" /keep-src || fail 102 "cannot keep the source folder $s"
 mount -t proc proc /host/proc
 mount -t sysfs sysfs /host/sys
 mount -t devtmpfs devtmpfs /host/dev
 mkdir -p /host/dev/pts /host/dev/shm
 mount -t devpts devpts /host/dev/pts
 for d in /dev/shm /tmp /run /var/tmp /root; do mount -t tmpfs tmpfs "/host$d" || fail 102 "tmpfs $d"; done
+# Source and build back at their own paths (mkdir only matters on a tmpfs; elsewhere they exist).
+mkdir -p "/host$s" "/host$b"
+mount -o bind /keep-src "/host$s" || fail 102 "cannot show the source folder $s"
+mount -t 9p -o "$opts,cache=mmap" build "/host$b" || fail 102 "cannot mount the build folder $b"
 # Debian's unpacked modules at the usual place, so `modprobe` works inside the chroot.
 if [ -d "/host/usr/lib/modules/$OMNINAV_HIL_KVER" ]; then
   mount -o bind,ro "/host$OMNINAV_HIL_KERNEL_DIR/image/lib/modules/$OMNINAV_HIL_KVER" \
