@@ -104,8 +104,9 @@ std::vector<uint8_t> EncodeFloats(const std::vector<float>& v) {
 
 Result<std::vector<float>> DecodeFloats(std::span<const uint8_t> blob, int64_t count,
                                         const std::string& what) {
-  if (count < 0 || static_cast<uint64_t>(count) * 4 != blob.size())
-    return SizeError(what, blob.size(), count * 4, std::to_string(count) + " x float32");
+  if (!HoldsExactly(blob.size(), count, 4))
+    return SizeError(what, blob.size(), WantedBytes(count, 4),
+                     std::to_string(count) + " x float32");
   std::vector<float> out(static_cast<size_t>(count));
   if (!blob.empty()) std::memcpy(out.data(), blob.data(), blob.size());
   return out;
@@ -119,8 +120,8 @@ std::vector<uint8_t> EncodeU32(const std::vector<uint32_t>& v) {
 
 Result<std::vector<uint32_t>> DecodeU32(std::span<const uint8_t> blob, int64_t count,
                                         const std::string& what) {
-  if (count < 0 || static_cast<uint64_t>(count) * 4 != blob.size())
-    return SizeError(what, blob.size(), count * 4, std::to_string(count) + " x uint32");
+  if (!HoldsExactly(blob.size(), count, 4))
+    return SizeError(what, blob.size(), WantedBytes(count, 4), std::to_string(count) + " x uint32");
   std::vector<uint32_t> out(static_cast<size_t>(count));
   if (!blob.empty()) std::memcpy(out.data(), blob.data(), blob.size());
   return out;

@@ -36,6 +36,9 @@ TEST(BlobCodec, WrongSizesAreErrorsNamingTheNode) {
   EXPECT_FALSE(DecodeDescriptors(std::vector<uint8_t>(512), -1, 128, "n").ok());
   // rows * 512 wraps around to 512 in 64 bits (found by fuzz_map_blob): must be refused.
   EXPECT_FALSE(DecodeDescriptors(std::vector<uint8_t>(512), 4395513236313604097LL, 128, "n").ok());
+  EXPECT_FALSE(DecodeU32(std::vector<uint8_t>(4), 4611686018427387905LL, "n").ok());
+  // 2^62 + 1 floats wrap around to 4 bytes.
+  EXPECT_FALSE(DecodeFloats(std::vector<uint8_t>(4), 4611686018427387905LL, "n").ok());
   EXPECT_FALSE(DecodeFloats(std::vector<uint8_t>(7), 2, "hist").ok());
   EXPECT_FALSE(DecodeU32(std::vector<uint8_t>(4), 2, "words").ok());
   EXPECT_TRUE(DecodeDescriptors({}, 0, 128, "n").ok());
