@@ -404,7 +404,8 @@ bool SimDrive::on_rpdo(const can::CanFrameEvent& ev) {
     ++stats_.rpdo_received;
     const uint32_t type = od_.get(comm, 2);
     std::array<uint8_t, 8> data{};
-    std::memcpy(data.data(), ev.frame.data, ev.frame.len);
+    // A classic frame carries at most 8 bytes; a corrupt len (fuzzing found one) must not overrun.
+    std::memcpy(data.data(), ev.frame.data, std::min<size_t>(ev.frame.len, data.size()));
     if (IsSyncType(type)) {
       pending_rpdo_[static_cast<size_t>(i)] = data;
     } else {
