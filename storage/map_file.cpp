@@ -122,7 +122,12 @@ Result<MapFileInfo> InspectMapFile(const std::string& path, IntegrityCheck check
   // counter (SQLite file format, "in-header database size").
   const uint32_t change_counter = Be32(h + 24), valid_for = Be32(h + 92);
   info.page_count = Be32(h + 28);
-  if (info.page_count > 0 && change_counter == valid_for &&
+  // A crash in the middle of a checkpoint leaves the new header written but the file not yet
+  // grown; the pages are still in the WAL and SQLite completes them on recovery. So the check
+  // holds only when there is no WAL to replay (found by the kill -9 crash test).
+  struct stat wal_st {};
+  const bool wal_pending = ::stat((path + "-wal").c_str(), &wal_st) == 0 && wal_st.st_size > 0;
+  if (!wal_pending && info.page_count > 0 && change_counter == valid_for &&
       st.st_size < info.page_count * info.page_size)
     return Unchanged(path, EILSEQ,
                      "truncated: " + std::to_string(st.st_size) + " bytes but the header says " +

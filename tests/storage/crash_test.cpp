@@ -29,6 +29,8 @@ using testing::TempDir;
 [[noreturn]] void ChildLoop(const std::string& path, int ack_fd, uint32_t seed) {
   auto store = MapStore::Open(path, {.create_if_missing = true});
   if (!store.ok()) {
+    // Say why, so a failed round is diagnosable from the test log.
+    std::fprintf(stderr, "crash test child: %s\n", store.status().ToString().c_str());
     const int64_t err = -1;
     (void)!::write(ack_fd, &err, sizeof err);
     ::_exit(3);
