@@ -13,6 +13,7 @@ omninav_target_defaults(omninav_odometry)
 
 add_library(omninav_motor
   diff_drive_master.cpp
+  pan_head.cpp
   sdo_client.cpp
 )
 target_include_directories(omninav_motor PUBLIC ${PROJECT_SOURCE_DIR})

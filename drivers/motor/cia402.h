@@ -75,7 +75,9 @@ inline constexpr uint16_t kQuickStopOff = 1u << 5;  // 1 = quick stop NOT active
 inline constexpr uint16_t kWarning = 1u << 7;
 inline constexpr uint16_t kRemote = 1u << 9;
 inline constexpr uint16_t kTargetReached = 1u << 10;
-inline constexpr uint16_t kSpeedZero = 1u << 12;  // profile velocity mode
+inline constexpr uint16_t kInternalLimit = 1u << 11;        // e.g. target beyond 0x607D
+inline constexpr uint16_t kSpeedZero = 1u << 12;            // profile velocity mode
+inline constexpr uint16_t kSetpointAcknowledge = 1u << 12;  // profile position mode
 }  // namespace sw
 
 // Controlword commands.
@@ -87,7 +89,9 @@ inline constexpr uint16_t kSwitchOn = 0x0007;
 inline constexpr uint16_t kEnableOperation = 0x000F;
 inline constexpr uint16_t kFaultReset = 0x0080;  // rising edge
 inline constexpr uint16_t kHalt = 0x0100;
-inline constexpr uint16_t kNewSetpoint = 0x0010;  // profile position mode, bit 4
+inline constexpr uint16_t kNewSetpoint = 0x0010;  // profile position mode, bit 4 (rising edge)
+inline constexpr uint16_t kChangeSetImmediately = 0x0020;  // profile position mode, bit 5
+inline constexpr uint16_t kRelative = 0x0040;              // profile position mode, bit 6
 }  // namespace cw
 
 // Object dictionary indices.
@@ -108,8 +112,10 @@ inline constexpr uint16_t kQuickStopOptionCode = 0x605A;
 inline constexpr uint16_t kModesOfOperation = 0x6060;
 inline constexpr uint16_t kModesOfOperationDisplay = 0x6061;
 inline constexpr uint16_t kPositionActual = 0x6064;
+inline constexpr uint16_t kPositionWindow = 0x6067;
 inline constexpr uint16_t kVelocityActual = 0x606C;
 inline constexpr uint16_t kTargetPosition = 0x607A;
+inline constexpr uint16_t kSoftwarePositionLimit = 0x607D;  // :01 min, :02 max
 inline constexpr uint16_t kProfileVelocity = 0x6081;
 inline constexpr uint16_t kProfileAcceleration = 0x6083;
 inline constexpr uint16_t kProfileDeceleration = 0x6084;

@@ -44,6 +44,16 @@ int32_t ToCounts(const WheelGeometry& g, double radps) {
   return static_cast<int32_t>(c);
 }
 
+// What keeps one node from moving: its link, a fault, or not being enabled yet.
+uint32_t LinkStopReasons(const DriveStatus& s) {
+  if (s.link != DriveLink::kOperational)
+    return s.link == DriveLink::kLost ? stop::kDriveLost : stop::kDriveNotReady;
+  if (s.power == PowerState::kFault || s.power == PowerState::kFaultReactionActive)
+    return stop::kDriveFault;
+  if (s.power != PowerState::kOperationEnabled) return stop::kNotEnabled;
+  return 0;
+}
+
 uint32_t ToCountsU(const WheelGeometry& g, double radps2) {
   const double c = std::round(g.radps_to_counts_per_s(std::abs(radps2)));
   return c > 4294967295.0 ? UINT32_MAX : static_cast<uint32_t>(c);
@@ -77,6 +87,10 @@ Status DiffDriveOptions::Validate() const {
   if (left_node_id == right_node_id || master_node_id == left_node_id ||
       master_node_id == right_node_id)
     return Status::Invalid("master, left and right node ids must differ");
+  if (Status s = head.Validate(); !s.ok()) return s;
+  if (head.present() && (head.node_id == master_node_id || head.node_id == left_node_id ||
+                         head.node_id == right_node_id))
+    return Status::Invalid("the head's node id must differ from the master's and the wheels'");
   if (cycle < std::chrono::milliseconds(1) || cycle > std::chrono::milliseconds(100))
     return Status::Invalid("cycle must be 1..100 ms");
   if (master_heartbeat <= Duration{0} ||
@@ -97,7 +111,9 @@ Status DiffDriveOptions::Validate() const {
 
 std::vector<can_filter> DiffDriveMaster::Filters(const DiffDriveOptions& o) {
   std::vector<can_filter> f;
-  for (uint8_t n : {o.left_node_id, o.right_node_id})
+  std::vector<uint8_t> nodes = {o.left_node_id, o.right_node_id};
+  if (o.head.present()) nodes.push_back(o.head.node_id);
+  for (uint8_t n : nodes)
     for (uint32_t base : {cob::kEmcy, cob::kTpdo1, cob::kTpdo2, cob::kSdoResponse, cob::kHeartbeat})
       f.push_back({base + n, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
   return f;
@@ -105,15 +121,8 @@ std::vector<can_filter> DiffDriveMaster::Filters(const DiffDriveOptions& o) {
 
 std::vector<SdoTransfer> DiffDriveMaster::ConfigurationFor(const DiffDriveOptions& o, uint8_t n) {
   const WheelGeometry& g = o.geometry;
-  auto w = [](uint16_t index, uint8_t sub, uint32_t value, uint8_t size) {
-    SdoTransfer t;
-    t.write = true;
-    t.index = index;
-    t.sub = sub;
-    t.value = value;
-    t.size = size;
-    return t;
-  };
+  const bool head = o.head.present() && n == o.head.node_id;
+  auto w = SdoWrite;
   std::vector<SdoTransfer> v;
   SdoTransfer device_type;
   device_type.write = false;
@@ -121,31 +130,42 @@ std::vector<SdoTransfer> DiffDriveMaster::ConfigurationFor(const DiffDriveOption
   device_type.expect_mask = 0xFFFF;
   device_type.expect_value = kCia402Profile;
   v.push_back(device_type);
-  v.push_back(w(od::kModesOfOperation, 0, static_cast<uint8_t>(kModeProfileVelocity), 1));
-  v.push_back(w(od::kProfileAcceleration, 0, ToCountsU(g, o.accel_radps2), 4));
-  v.push_back(w(od::kProfileDeceleration, 0, ToCountsU(g, o.decel_radps2), 4));
-  v.push_back(w(od::kQuickStopDeceleration, 0, ToCountsU(g, o.quick_stop_decel_radps2), 4));
-  // Quick stop option 2: ramp down with 0x6085, then switch-on disabled.
-  v.push_back(w(od::kQuickStopOptionCode, 0, 2, 2));
+  if (head) {
+    // Profile position: mode 1, 0x6081/0x6083/0x6084/0x6085, limits 0x607D, window 0x6067.
+    for (const SdoTransfer& t : PanHeadAxis(o.head).ModeObjects()) v.push_back(t);
+  } else {
+    v.push_back(w(od::kModesOfOperation, 0, static_cast<uint8_t>(kModeProfileVelocity), 1));
+    v.push_back(w(od::kProfileAcceleration, 0, ToCountsU(g, o.accel_radps2), 4));
+    v.push_back(w(od::kProfileDeceleration, 0, ToCountsU(g, o.decel_radps2), 4));
+    v.push_back(w(od::kQuickStopDeceleration, 0, ToCountsU(g, o.quick_stop_decel_radps2), 4));
+    // Quick stop option 2: ramp down with 0x6085, then switch-on disabled.
+    v.push_back(w(od::kQuickStopOptionCode, 0, 2, 2));
+  }
   v.push_back(w(od::kProducerHeartbeat, 0, o.drive_heartbeat_ms, 2));
   v.push_back(w(od::kConsumerHeartbeat, 1,
                 static_cast<uint32_t>(o.master_node_id) << 16 | o.drive_consumer_timeout_ms, 4));
-  // Explicit PDO mappings: disable, clear, map, set transmission type 1, enable.
-  auto pdo = [&](uint16_t comm, uint16_t map, uint32_t cob_id,
+  // Explicit PDO mappings: disable, clear, map, set the transmission type, enable.
+  auto pdo = [&](uint16_t comm, uint16_t map, uint32_t cob_id, uint8_t type,
                  std::initializer_list<uint32_t> entries) {
     v.push_back(w(comm, 1, kPdoCobIdInvalid | cob_id, 4));
     v.push_back(w(map, 0, 0, 1));
     uint8_t sub = 1;
     for (uint32_t e : entries) v.push_back(w(map, sub++, e, 4));
     v.push_back(w(map, 0, static_cast<uint32_t>(entries.size()), 1));
-    v.push_back(w(comm, 2, 1, 1));
+    v.push_back(w(comm, 2, type, 1));
     v.push_back(w(comm, 1, cob_id, 4));
   };
-  pdo(od::kRpdo1Comm, od::kRpdo1Map, cob::kRpdo1 + n,
-      {PdoMapEntry(od::kControlword, 0, 16), PdoMapEntry(od::kTargetVelocity, 0, 32)});
-  pdo(od::kTpdo1Comm, od::kTpdo1Map, cob::kTpdo1 + n,
+  // Wheels: the target velocity takes effect at the next SYNC (type 1), both wheels together.
+  // Head: the set-point handshake wants the controlword acted on at once (type 255).
+  if (head)
+    pdo(od::kRpdo1Comm, od::kRpdo1Map, cob::kRpdo1 + n, 255,
+        {PdoMapEntry(od::kControlword, 0, 16), PdoMapEntry(od::kTargetPosition, 0, 32)});
+  else
+    pdo(od::kRpdo1Comm, od::kRpdo1Map, cob::kRpdo1 + n, 1,
+        {PdoMapEntry(od::kControlword, 0, 16), PdoMapEntry(od::kTargetVelocity, 0, 32)});
+  pdo(od::kTpdo1Comm, od::kTpdo1Map, cob::kTpdo1 + n, 1,
       {PdoMapEntry(od::kStatusword, 0, 16), PdoMapEntry(od::kModesOfOperationDisplay, 0, 8)});
-  pdo(od::kTpdo2Comm, od::kTpdo2Map, cob::kTpdo2 + n,
+  pdo(od::kTpdo2Comm, od::kTpdo2Map, cob::kTpdo2 + n, 1,
       {PdoMapEntry(od::kPositionActual, 0, 32), PdoMapEntry(od::kVelocityActual, 0, 32)});
   // The PDOs we do not use are switched off, whatever the vendor's defaults were.
   for (uint16_t i = 1; i < 4; ++i)
@@ -166,9 +186,12 @@ DiffDriveMaster::DiffDriveMaster(can::CanBus& bus, const DiffDriveOptions& optio
               Drive{{},
                     options.geometry.invert_right,
                     SdoClient(options.right_node_id, options.sdo_timeout, options.sdo_retries)}},
+      head_{{}, false, SdoClient(options.head.node_id, options.sdo_timeout, options.sdo_retries)},
+      head_axis_(options.head),
       odometry_(options.geometry) {
   drives_[0].s.node_id = options.left_node_id;
   drives_[1].s.node_id = options.right_node_id;
+  head_.s.node_id = options.head.node_id;
 }
 
 Status DiffDriveMaster::start() {
@@ -185,6 +208,7 @@ Status DiffDriveMaster::start() {
 DiffDriveMaster::Drive* DiffDriveMaster::find(uint8_t node) {
   for (Drive& d : drives_)
     if (d.s.node_id == node) return &d;
+  if (has_head() && head_.s.node_id == node) return &head_;
   return nullptr;
 }
 
@@ -217,6 +241,23 @@ void DiffDriveMaster::set_wheel_velocities(double left_radps, double right_radps
   command_time_ = now;
 }
 
+void DiffDriveMaster::set_pan_target(double pan_rad, Timestamp now) {
+  if (!head_axis_.command(pan_rad, now)) {
+    ++counters_.bad_command;
+    if (log_bad_command_.first())
+      OMNI_WARN(kLog, "non-finite pan command ignored (counted from now on)");
+  }
+}
+
+void DiffDriveMaster::rebase(Drive& d) {
+  if (&d == &drives_[0])
+    odometry_.rebase_left();
+  else if (&d == &drives_[1])
+    odometry_.rebase_right();
+  else
+    head_axis_.reset_handshake();
+}
+
 void DiffDriveMaster::lose_drive(Drive& d, Timestamp now, const char* why) {
   OMNI_WARN(kLog, "drive %u: %s; reset in %.0f ms", d.s.node_id, why,
             ToMillis(options_.retry_holdoff));
@@ -226,10 +267,7 @@ void DiffDriveMaster::lose_drive(Drive& d, Timestamp now, const char* why) {
   d.s.power = PowerState::kUnknown;
   d.tpdo1_seen = false;
   d.tpdo2_pending_check = false;
-  if (&d == &drives_[0])
-    odometry_.rebase_left();
-  else
-    odometry_.rebase_right();
+  rebase(d);
 }
 
 void DiffDriveMaster::begin_configuration(Drive& d, Timestamp now) {
@@ -364,15 +402,7 @@ uint16_t DiffDriveMaster::ladder(Drive& d, Timestamp now) {
 uint32_t DiffDriveMaster::compute_stop_reasons(Timestamp now) const {
   uint32_t r = 0;
   if (phase_ != MasterPhase::kRunning) r |= stop::kNotRunning;
-  for (const Drive& d : drives_) {
-    if (d.s.link != DriveLink::kOperational) {
-      r |= d.s.link == DriveLink::kLost ? stop::kDriveLost : stop::kDriveNotReady;
-    } else if (d.s.power == PowerState::kFault || d.s.power == PowerState::kFaultReactionActive) {
-      r |= stop::kDriveFault;
-    } else if (d.s.power != PowerState::kOperationEnabled) {
-      r |= stop::kNotEnabled;
-    }
-  }
+  for (const Drive& d : drives_) r |= LinkStopReasons(d.s);
   if (bus_off_) r |= stop::kBusOff;
   if (!have_command_ || now - command_time_ > options_.command_timeout) r |= stop::kDeadman;
   if (odometry_seq_ == 0 || now - last_odometry_ > options_.odometry_timeout)
@@ -394,16 +424,48 @@ void DiffDriveMaster::send_rpdos(Timestamp now) {
     const uint16_t control = ladder(d, now);
     const double radps = reasons == 0 ? (d.inverted ? -d.command_radps : d.command_radps) : 0.0;
     const int32_t target = ToCounts(options_.geometry, radps);
-    can_frame f{};
-    f.can_id = cob::kRpdo1 + d.s.node_id;
-    f.len = 6;
-    PutU16(f.data, control);
-    PutU32(f.data + 2, static_cast<uint32_t>(target));
-    send(f);
-    ++counters_.rpdo_sent;
-    d.s.controlword = control;
+    send_rpdo1(d, control, target);
     d.s.target_velocity = target;
   }
+  if (has_head()) send_head_rpdo(now, /*at_sync=*/true);
+}
+
+uint32_t DiffDriveMaster::head_stop_reasons(Timestamp now) const {
+  uint32_t r = head_axis_.own_stop_reasons(now) | LinkStopReasons(head_.s);
+  if (phase_ != MasterPhase::kRunning) r |= stop::kNotRunning;
+  if (bus_off_) r |= stop::kBusOff;
+  return r;
+}
+
+void DiffDriveMaster::send_head_rpdo(Timestamp now, bool at_sync) {
+  Drive& d = head_;
+  if (d.s.link != DriveLink::kOperational) return;
+  // Between SYNCs only the handshake of an enabled head moves; the ladder runs at SYNC, one hop
+  // per cycle.
+  if (!at_sync && (d.s.power != PowerState::kOperationEnabled ||
+                   (d.s.controlword & cw::kEnableOperation) != cw::kEnableOperation))
+    return;
+  uint16_t control = at_sync ? ladder(d, now) : cw::kEnableOperation;
+  int32_t target = d.s.target_position;
+  if (control == cw::kEnableOperation && d.s.power == PowerState::kOperationEnabled) {
+    const uint32_t reasons = head_stop_reasons(now) & ~stop::kNotEnabled;
+    control |= head_axis_.setpoint_bits(now, reasons == 0, &target);
+  } else {
+    head_axis_.reset_handshake();  // a drive not enabled holds no set-point of ours
+  }
+  send_rpdo1(d, control, target);
+  d.s.target_position = target;
+}
+
+void DiffDriveMaster::send_rpdo1(Drive& d, uint16_t control, int32_t value) {
+  can_frame f{};
+  f.can_id = cob::kRpdo1 + d.s.node_id;
+  f.len = 6;
+  PutU16(f.data, control);
+  PutU32(f.data + 2, static_cast<uint32_t>(value));
+  send(f);
+  ++counters_.rpdo_sent;
+  d.s.controlword = control;
 }
 
 void DiffDriveMaster::step(Timestamp now) {
@@ -413,7 +475,7 @@ void DiffDriveMaster::step(Timestamp now) {
     next_sync_ = now;
     next_heartbeat_ = now;
   }
-  for (Drive& d : drives_) step_drive(d, now);
+  for_each_node([&](Drive& d) { step_drive(d, now); });
 
   if (now >= next_sync_) {
     for (Drive& d : drives_) {
@@ -439,17 +501,17 @@ void DiffDriveMaster::step(Timestamp now) {
 
   if (phase_ == MasterPhase::kShuttingDown) {
     bool all_off = true;
-    for (const Drive& d : drives_) {
-      if (d.s.link != DriveLink::kOperational) continue;
+    for_each_node([&](const Drive& d) {
+      if (d.s.link != DriveLink::kOperational) return;
       const PowerState p = d.s.power;
       if (p != PowerState::kSwitchOnDisabled && p != PowerState::kNotReadyToSwitchOn &&
           p != PowerState::kFault && p != PowerState::kUnknown)
         all_off = false;
-    }
+    });
     const bool timed_out = now - shutdown_started_ >= options_.shutdown_timeout;
     if (all_off || timed_out) {
       if (timed_out && !all_off) OMNI_WARN(kLog, "shutdown: drives did not confirm the stop");
-      for (Drive& d : drives_) {
+      for_each_node([&](Drive& d) {
         if (d.s.link == DriveLink::kOperational) {
           // Disable voltage explicitly, then leave operational: PDOs stop, the drives' heartbeat
           // consumers no longer matter.
@@ -460,7 +522,7 @@ void DiffDriveMaster::step(Timestamp now) {
         }
         send(EncodeNmt(NmtCommand::kEnterPreOperational, d.s.node_id));
         d.s.link = DriveLink::kIdle;
-      }
+      });
       phase_ = MasterPhase::kShutDown;
       OMNI_INFO(kLog, "CiA 402 master shut down");
     }
@@ -591,11 +653,9 @@ void DiffDriveMaster::on_heartbeat(Drive& d, const can::CanFrameEvent& ev) {
           was == DriveLink::kOperational) {
         OMNI_WARN(kLog, "drive %u rebooted (boot-up while %s): reconfiguring", d.s.node_id,
                   ToString(was));
-        if (&d == &drives_[0])
-          odometry_.rebase_left();
-        else
-          odometry_.rebase_right();
+        rebase(d);
       }
+      if (&d == &head_) head_axis_.reset_handshake();
       if (phase_ == MasterPhase::kRunning) begin_configuration(d, ev.timestamp);
       return;
     }
@@ -632,6 +692,15 @@ void DiffDriveMaster::on_tpdo1(Drive& d, const can::CanFrameEvent& ev) {
   } else if (d.s.power != PowerState::kFault) {
     d.fault_reset_cycles = 0;
   }
+  if (&d == &head_) {
+    // The handshake moves on the statusword: answer an acknowledge (or its clearing) at once
+    // rather than at the next SYNC, so a set-point takes one cycle, not two.
+    const uint16_t before_sw = head_sw_seen_;
+    head_sw_seen_ = sw;
+    head_axis_.on_statusword(sw);
+    if (phase_ == MasterPhase::kRunning && ((before_sw ^ sw) & sw::kSetpointAcknowledge))
+      send_head_rpdo(ev.timestamp, /*at_sync=*/false);
+  }
 }
 
 void DiffDriveMaster::on_tpdo2(Drive& d, const can::CanFrameEvent& ev) {
@@ -639,6 +708,10 @@ void DiffDriveMaster::on_tpdo2(Drive& d, const can::CanFrameEvent& ev) {
   if (!InOperationalLink(d.s.link)) return;
   d.s.position = GetI32(ev.frame.data);
   d.s.velocity = GetI32(ev.frame.data + 4);
+  if (&d == &head_) {
+    head_axis_.on_feedback(d.s.position, d.s.velocity, sync_time_);
+    return;
+  }
   d.tpdo2_seq = sync_seq_;
   maybe_update_odometry();
 }
@@ -699,7 +772,20 @@ MotorState DiffDriveMaster::state() const {
   s.drives[0] = drives_[0].s;
   s.drives[1] = drives_[1].s;
   s.counters = counters_;
+  if (has_head()) {
+    s.head_drive = head_.s;
+    s.head = head_state();
+  }
   return s;
+}
+
+PanHeadState DiffDriveMaster::head_state() const {
+  PanHeadState h;
+  if (!has_head()) return h;
+  head_axis_.fill(&h, now_);
+  h.stop_reasons = head_stop_reasons(now_);
+  h.motion_allowed = h.stop_reasons == 0;
+  return h;
 }
 
 }  // namespace omninav::motor

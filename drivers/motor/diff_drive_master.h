@@ -26,9 +26,16 @@
 // uses the frame's receive timestamp. Both must be on the same time line (CLOCK_MONOTONIC in the
 // daemon, SimClock in the simulation), which keeps tests deterministic.
 //
+// The stereo pan head (options.head.node_id != 0) is a third node of this master, in profile
+// position mode: same link handling, SYNC and heartbeat; its own set-point handshake and
+// fail-safe (pan_head.h). Its stop reasons are its own: a head problem never stops the wheels
+// (the navigation decides what a blind stereo pair means), and a wheel problem never halts the
+// head.
+//
 // Thread-safety: not thread-safe. Every method is called from one thread — the daemon's CAN
-// thread (which reads the control thread's Latest<WheelCommand> and calls set_wheel_velocities(),
-// and publishes state()/odometry() through Latest<>), or the simulation stepper.
+// thread (which reads the control thread's Latest<WheelCommand> and calls set_wheel_velocities()
+// and set_pan_target(), and publishes state()/odometry() through Latest<>), or the simulation
+// stepper.
 #pragma once
 
 #include <linux/can.h>
@@ -43,6 +50,7 @@
 #include "drivers/can/can_bus.h"
 #include "drivers/motor/cia402.h"
 #include "drivers/motor/odometry.h"
+#include "drivers/motor/pan_head.h"
 #include "drivers/motor/sdo_client.h"
 
 namespace omninav::motor {
@@ -77,6 +85,8 @@ struct DiffDriveOptions {
   Duration bus_off_holdoff{milliseconds(200)};  // clean traffic needed after a bus-off
   Duration shutdown_timeout{milliseconds(500)};
   int tx_retries = 2;  // immediate re-sends of a frame refused with -ENOBUFS, per frame
+
+  PanHeadOptions head;  // the stereo pan head; head.node_id = 0: none
 
   Status Validate() const;
 };
@@ -114,7 +124,8 @@ struct DriveStatus {
   uint16_t statusword = 0;
   int8_t mode_display = 0;
   uint16_t controlword = 0;     // last sent
-  int32_t target_velocity = 0;  // last sent, drive units (counts/s)
+  int32_t target_velocity = 0;  // last sent, drive units (counts/s); wheels
+  int32_t target_position = 0;  // last sent, counts; the pan head
   int32_t position = 0;         // last TPDO2
   int32_t velocity = 0;
   uint16_t last_emcy_code = 0;
@@ -160,6 +171,8 @@ struct MotorState {
   bool bus_off = false;
   std::array<DriveStatus, 2> drives{};  // [0] left, [1] right
   MasterCounters counters;
+  DriveStatus head_drive{};  // the pan head's link (when head.present)
+  PanHeadState head;
 };
 
 class DiffDriveMaster {
@@ -174,6 +187,10 @@ class DiffDriveMaster {
   // command; `now` is the command's time (the deadman measures from it). Clamped to
   // max_wheel_speed_radps; NaN/inf count as bad input and command zero.
   void set_wheel_velocities(double left_radps, double right_radps, Timestamp now);
+  // The pan head's target angle (rad, positive = left), from the control thread's newest command;
+  // `now` is its time (a stale command halts the head). Clamped to the head's limits; NaN/inf
+  // count as bad input and are ignored (the last good command stays, and goes stale).
+  void set_pan_target(double pan_rad, Timestamp now);
   // Sends what is due at `now`: SYNC, RPDOs, heartbeat, NMT, SDO (re)tries; runs the timeouts.
   void step(Timestamp now);
   // Consumes one received frame or error event.
@@ -188,6 +205,8 @@ class DiffDriveMaster {
   Timestamp next_deadline() const;
   MotorState state() const;
   Odometry odometry() const { return odometry_.odometry(); }
+  // The head alone (cheaper than state() for the renderer / obstacle registration).
+  PanHeadState head_state() const;
   const DiffDriveOptions& options() const { return options_; }
 
   // The CAN_RAW_FILTER list for a SocketCAN bus carrying this master's traffic.
@@ -226,12 +245,26 @@ class DiffDriveMaster {
   void on_sdo(Drive& d, const can::CanFrameEvent& ev);
   void on_error(const can::CanFrameEvent& ev);
   void maybe_update_odometry();
+  void rebase(Drive& d);
   Drive* find(uint8_t node);
+  bool has_head() const { return options_.head.present(); }
+  // Every node this master runs: the wheels, then the head if there is one.
+  template <typename F>
+  void for_each_node(F&& f) {
+    for (Drive& d : drives_) f(d);
+    if (has_head()) f(head_);
+  }
+  uint32_t head_stop_reasons(Timestamp now) const;
+  void send_head_rpdo(Timestamp now, bool at_sync);
+  void send_rpdo1(Drive& d, uint16_t control, int32_t value);
 
   can::CanBus& bus_;
   DiffDriveOptions options_;
   MasterPhase phase_ = MasterPhase::kIdle;
   std::array<Drive, 2> drives_;
+  Drive head_;
+  PanHeadAxis head_axis_;
+  uint16_t head_sw_seen_ = 0;  // the head's statusword at its previous TPDO1
   OdometryIntegrator odometry_;
   bool started_ = false;
   Timestamp now_{0};

@@ -30,6 +30,17 @@ struct SdoTransfer {
   uint32_t expect_value = 0;
 };
 
+// An expedited write of `size` bytes (1, 2 or 4).
+inline SdoTransfer SdoWrite(uint16_t index, uint8_t sub, uint32_t value, uint8_t size) {
+  SdoTransfer t;
+  t.write = true;
+  t.index = index;
+  t.sub = sub;
+  t.value = value;
+  t.size = size;
+  return t;
+}
+
 class SdoClient {
  public:
   enum class Progress { kIdle, kBusy, kDone, kFailed };

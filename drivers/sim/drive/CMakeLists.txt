@@ -2,6 +2,7 @@
 add_library(omninav_sim_drive
   can_lockstep.cpp
   object_dictionary.cpp
+  position_profile.cpp
   sim_drive.cpp
   wheel_plant.cpp
 )

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "drivers/motor/canopen_frames.h"
+#include "drivers/sim/drive/position_profile.h"
 
 namespace omninav::sim {
 
@@ -76,6 +77,12 @@ void SimDrive::build_dictionary() {
   od_.add(od::kProfileDeceleration, 0, 4, Access::kReadWrite, 0);
   od_.add(od::kQuickStopDeceleration, 0, 4, Access::kReadWrite, 0);
   od_.add(od::kTargetVelocity, 0, 4, Access::kReadWrite, 0, true);
+  od_.add(od::kTargetPosition, 0, 4, Access::kReadWrite, 0, true);
+  od_.add(od::kProfileVelocity, 0, 4, Access::kReadWrite, 0, true);
+  od_.add(od::kPositionWindow, 0, 4, Access::kReadWrite, 10);
+  od_.add(od::kSoftwarePositionLimit, 0, 1, Access::kConst, 2);
+  od_.add(od::kSoftwarePositionLimit, 1, 4, Access::kReadWrite, 0x80000000u);  // INT32_MIN
+  od_.add(od::kSoftwarePositionLimit, 2, 4, Access::kReadWrite, 0x7FFFFFFFu);  // INT32_MAX
 }
 
 void SimDrive::power_on(Timestamp now, Duration delay, bool application_reset) {
@@ -139,7 +146,22 @@ int SimDrive::process_bus() {
 
 void SimDrive::advance_plant(Timestamp t) {
   if (t <= plant_time_) return;
-  plant_.advance(t - plant_time_);
+  if (in_position_mode() && power_ == PowerState::kOperationEnabled &&
+      !(last_controlword_ & cw::kHalt)) {
+    ProfileLimits l;
+    l.velocity_counts_per_s = od_.get(od::kProfileVelocity, 0);
+    l.accel_counts_per_s2 = od_.get(od::kProfileAcceleration, 0);
+    l.decel_counts_per_s2 = od_.get(od::kProfileDeceleration, 0);
+    pp_settled_ = AdvanceToPosition(plant_, pp_target_, l, options_.plant.max_accel_counts_per_s2,
+                                    t - plant_time_);
+    if (pp_settled_ && pp_queued_) {
+      pp_target_ = *pp_queued_;
+      pp_queued_.reset();
+      pp_settled_ = false;
+    }
+  } else {
+    plant_.advance(t - plant_time_);
+  }
   plant_time_ = t;
   // Automatic transitions once the wheel has stopped.
   const bool stopped = std::abs(plant_.velocity()) < kStoppedCountsPerS;
@@ -159,13 +181,52 @@ int32_t SimDrive::target_velocity() const {
   return od_.get_i32(od::kTargetVelocity, 0);
 }
 
+bool SimDrive::mode_supported(int8_t m) const {
+  return (m == kModeProfileVelocity && options_.profile_velocity) ||
+         (m == kModeProfilePosition && options_.profile_position);
+}
+
+bool SimDrive::in_position_mode() const {
+  return static_cast<int8_t>(od_.get(od::kModesOfOperation, 0)) == kModeProfilePosition;
+}
+
+bool SimDrive::position_target_reached() const {
+  const double window = od_.get(od::kPositionWindow, 0);
+  return std::abs(plant_.counter_position() - pp_target_) <= window &&
+         std::abs(plant_.velocity()) < 1.0 && !pp_queued_;
+}
+
+void SimDrive::accept_setpoint(uint16_t c) {
+  const double raw = od_.get_i32(od::kTargetPosition, 0);
+  double goal = (c & cw::kRelative) ? pp_target_ + raw : raw;
+  const double lo = od_.get_i32(od::kSoftwarePositionLimit, 1);
+  const double hi = od_.get_i32(od::kSoftwarePositionLimit, 2);
+  pp_limited_ = goal < lo || goal > hi;
+  goal = std::clamp(goal, lo, hi);
+  const bool moving = pp_active_ && !position_target_reached();
+  if ((c & cw::kChangeSetImmediately) || !moving) {
+    pp_target_ = goal;
+    pp_queued_.reset();
+    pp_settled_ = false;
+  } else {
+    pp_queued_ = goal;
+  }
+  pp_active_ = true;
+  pp_ack_ = true;
+  ++pp_accepted_;
+}
+
 void SimDrive::update_plant_command() {
   const double accel = od_.get(od::kProfileAcceleration, 0);
   const double decel = od_.get(od::kProfileDeceleration, 0);
   const double qs = od_.get(od::kQuickStopDeceleration, 0);
   switch (power_) {
     case PowerState::kOperationEnabled:
-      plant_.command(target_velocity(), accel, decel);
+      if (!in_position_mode())
+        plant_.command(target_velocity(), accel, decel);
+      else if (last_controlword_ & cw::kHalt)
+        plant_.command(0.0, decel, decel);
+      // else: the position profile commands the plant as it advances
       break;
     case PowerState::kQuickStopActive:
     case PowerState::kFaultReactionActive:
@@ -208,6 +269,15 @@ uint16_t SimDrive::statusword() const {
       break;
   }
   s |= sw::kRemote;
+  if (in_position_mode()) {
+    const bool standing = std::abs(plant_.velocity()) < 1.0;
+    const bool moving_to_target =
+        power_ == PowerState::kOperationEnabled && !(last_controlword_ & cw::kHalt) && pp_active_;
+    if (moving_to_target ? position_target_reached() : standing) s |= sw::kTargetReached;
+    if (pp_ack_) s |= sw::kSetpointAcknowledge;
+    if (pp_limited_) s |= sw::kInternalLimit;
+    return s;
+  }
   if (std::abs(plant_.velocity() - plant_.target()) < 1.0) s |= sw::kTargetReached;
   if (std::abs(plant_.velocity()) < 1.0) s |= sw::kSpeedZero;
   return s;
@@ -465,8 +535,13 @@ void SimDrive::apply_controlword(uint16_t c, Timestamp now) {
       break;
     case PowerState::kSwitchedOn:
       if (enable) {
-        if (static_cast<int8_t>(od_.get(od::kModesOfOperation, 0)) == kModeProfileVelocity)
+        if (mode_supported(static_cast<int8_t>(od_.get(od::kModesOfOperation, 0)))) {
           power_ = PowerState::kOperationEnabled;
+          // Profile position: no motion until the master gives a set-point.
+          pp_target_ = plant_.counter_position();
+          pp_active_ = pp_ack_ = pp_limited_ = false;
+          pp_queued_.reset();
+        }
       } else if (shutdown) {
         power_ = PowerState::kReadyToSwitchOn;
       } else if (disable_voltage || quick_stop) {
@@ -498,6 +573,14 @@ void SimDrive::apply_controlword(uint16_t c, Timestamp now) {
       break;
     default:
       break;
+  }
+  if (in_position_mode() && power_ == PowerState::kOperationEnabled) {
+    // The set-point handshake: a rising edge of bit 4 takes 0x607A; the acknowledge (statusword
+    // bit 12) stays up until the master drops bit 4.
+    if ((c & cw::kNewSetpoint) && !(previous & cw::kNewSetpoint)) accept_setpoint(c);
+    if (!(c & cw::kNewSetpoint)) pp_ack_ = false;
+  } else {
+    pp_ack_ = false;
   }
   update_plant_command();
 }
@@ -589,8 +672,7 @@ uint32_t SimDrive::check_write(uint16_t index, uint8_t sub, uint32_t value) cons
     return 0;
   }
   if (index == od::kModesOfOperation) {
-    const int8_t mode = static_cast<int8_t>(value);
-    if (mode != kModeProfileVelocity) return sdo_abort::kValueRange;
+    if (!mode_supported(static_cast<int8_t>(value))) return sdo_abort::kValueRange;
   }
   if (index == od::kQuickStopOptionCode && value > 8) return sdo_abort::kValueRange;
   return 0;

@@ -22,6 +22,15 @@
 //   the wheel moves only in operation enabled.
 // * A WheelPlant: profile ramps 0x6083/0x6084, quick stop 0x6085, encoder quantisation, noise,
 //   slip; position and velocity sampled at SYNC.
+// * Modes of operation (0x6060) as the options allow: profile velocity (3, the wheels: target
+//   velocity 0x60FF) and/or profile position (1, the stereo pan head): target position 0x607A
+//   taken on the rising edge of controlword bit 4 (new set-point), acknowledged with statusword
+//   bit 12 until bit 4 falls; bit 5 "change set immediately" (else the new set-point waits for
+//   the running move to end), bit 6 relative; a trapezoidal move (PositionProfile) with 0x6081,
+//   0x6083, 0x6084; targets beyond the software position limits 0x607D are clamped to them
+//   (statusword bit 11, internal limit active); statusword bit 10 once standing within the
+//   position window 0x6067 of the target (or stopped by halt, bit 8, which decelerates with 0x6084
+//   and resumes the move when it is released).
 // * Fault injection: drive fault with EMCY, node death, reboot (boot-up again, defaults, counter
 //   restarts). Bus faults (drops, delays, duplicates, error frames, ENOBUFS) come from wrapping
 //   its bus in a FaultyCanBus.
@@ -50,6 +59,8 @@ struct SimDriveOptions {
   Duration boot_time{std::chrono::milliseconds(20)};  // power-on / reboot to boot-up
   Duration reset_time{std::chrono::milliseconds(5)};  // NMT reset to boot-up
   uint32_t device_type = 0x00020192;                  // CiA 402 servo drive
+  bool profile_velocity = true;                       // accepts 0x6060 = 3
+  bool profile_position = false;                      // accepts 0x6060 = 1
   WheelPlantOptions plant;
 };
 
@@ -97,6 +108,11 @@ class SimDrive {
   int8_t mode() const;
   const WheelPlant& plant() const { return plant_; }
   int32_t target_velocity() const;  // what the drive is commanding the plant, counts/s
+  // Profile position mode: the set-point being moved to (counts on the drive's counter, after
+  // the software limits), and whether one was ever accepted since the last enable.
+  double position_target() const { return pp_target_; }
+  bool has_position_setpoint() const { return pp_active_; }
+  uint64_t setpoints_accepted() const { return pp_accepted_; }
   const SimDriveStats& stats() const { return stats_; }
   const ObjectDictionary& od() const { return od_; }
 
@@ -118,6 +134,10 @@ class SimDrive {
   bool on_rpdo(const can::CanFrameEvent& ev);
   void apply_rpdo(int i, const uint8_t* data);
   void apply_controlword(uint16_t cw, Timestamp now);
+  bool mode_supported(int8_t mode) const;
+  bool in_position_mode() const;
+  void accept_setpoint(uint16_t cw);
+  bool position_target_reached() const;
   void send_tpdos(bool on_sync);
   void enter_fault(uint16_t code, uint8_t error_register, Timestamp now);
   void sdo_abort(uint16_t index, uint8_t sub, uint32_t code);
@@ -142,6 +162,14 @@ class SimDrive {
   Timestamp last_master_heartbeat_{0};
   uint16_t last_controlword_ = 0;
   bool fault_condition_ = false;
+  // Profile position mode.
+  double pp_target_ = 0.0;
+  bool pp_active_ = false;
+  bool pp_ack_ = false;
+  bool pp_limited_ = false;
+  bool pp_settled_ = true;
+  std::optional<double> pp_queued_;  // a set-point that waits for the running move to end
+  uint64_t pp_accepted_ = 0;
   // Synchronous RPDOs wait for the next SYNC.
   std::array<std::optional<std::array<uint8_t, 8>>, 4> pending_rpdo_{};
   std::array<uint32_t, 4> tpdo_sync_count_{};

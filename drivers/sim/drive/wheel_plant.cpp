@@ -47,6 +47,13 @@ void WheelPlant::advance(Duration dt_ns) {
   ground_ += (position_ - start) * (1.0 - o_.slip_fraction);
 }
 
+void WheelPlant::settle_at_counter(double counts) {
+  const double moved = counts + origin_ - position_;
+  position_ += moved;
+  ground_ += moved * (1.0 - o_.slip_fraction);
+  velocity_ = target_ = 0.0;
+}
+
 int32_t WheelPlant::position_counts() {
   double p = position_ - origin_;
   if (o_.encoder_noise_counts > 0) p += o_.encoder_noise_counts * noise_(rng_);

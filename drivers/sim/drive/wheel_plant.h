@@ -45,6 +45,10 @@ class WheelPlant {
   double ground_travel_counts() const { return ground_; }
   // The encoder's counter restarts at zero (drive reboot).
   void restart_counter() { origin_ = position_; }
+  // Position on the drive's counter (what 0x6064 reports, unquantised and without noise).
+  double counter_position() const { return position_ - origin_; }
+  // A position loop holding the axis still at `counts` on the counter (profile position mode).
+  void settle_at_counter(double counts);
 
  private:
   WheelPlantOptions o_;

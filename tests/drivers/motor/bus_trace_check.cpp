@@ -34,7 +34,12 @@ TraceReport CheckCia402Trace(const std::vector<can::CanFrameEvent>& t, const Tra
   auto fail = [&](std::string s) { r.failures.push_back(std::move(s)); };
   constexpr size_t npos = std::string::npos;
 
-  for (uint8_t n : w.drive_nodes) {
+  std::vector<uint8_t> nodes = w.drive_nodes;
+  nodes.insert(nodes.end(), w.position_nodes.begin(), w.position_nodes.end());
+  for (uint8_t n : nodes) {
+    const bool position_mode =
+        std::find(w.position_nodes.begin(), w.position_nodes.end(), n) != w.position_nodes.end();
+    const uint32_t want_mode = position_mode ? 1 : 3;
     const std::string node = "node " + std::to_string(n) + ": ";
     const size_t reset = Find(t, 0, [&](const can::CanFrameEvent& e) {
       return e.id() == cob::kNmt && e.frame.len == 2 && e.frame.data[0] == 0x81 &&
@@ -53,7 +58,7 @@ TraceReport CheckCia402Trace(const std::vector<can::CanFrameEvent>& t, const Tra
     }
     // SDO configuration: every request answered, the key objects written.
     size_t requests = 0, answered = 0, aborts = 0;
-    bool mode3 = false, hb = false, consumer = false, rpdo_map = false, tpdo1_map = false,
+    bool mode_written = false, hb = false, consumer = false, rpdo_map = false, tpdo1_map = false,
          tpdo2_map = false;
     const size_t start = Find(t, boot, [&](const can::CanFrameEvent& e) {
       return e.id() == cob::kNmt && e.frame.len == 2 && e.frame.data[0] == 0x01 &&
@@ -70,7 +75,7 @@ TraceReport CheckCia402Trace(const std::vector<can::CanFrameEvent>& t, const Tra
         ++requests;
         if (auto m = DecodeSdoRequest(e.frame);
             m && m->kind == SdoMessage::Kind::kDownloadRequest) {
-          mode3 |= m->index == od::kModesOfOperation && m->value == 3;
+          mode_written |= m->index == od::kModesOfOperation && m->value == want_mode;
           hb |= m->index == od::kProducerHeartbeat && m->value > 0;
           consumer |= m->index == od::kConsumerHeartbeat && m->sub == 1 &&
                       (m->value >> 16) == w.master_node;
@@ -89,7 +94,8 @@ TraceReport CheckCia402Trace(const std::vector<can::CanFrameEvent>& t, const Tra
     if (requests == 0) fail(node + "no SDO configuration between boot-up and NMT start");
     if (answered < requests) fail(node + "not every SDO request was answered");
     if (aborts) fail(node + "SDO aborts during configuration");
-    if (!mode3) fail(node + "mode of operation 3 not written");
+    if (!mode_written)
+      fail(node + "mode of operation " + std::to_string(want_mode) + " not written");
     if (!hb || !consumer) fail(node + "heartbeat producer/consumer not configured");
     if (!rpdo_map || !tpdo1_map || !tpdo2_map) fail(node + "PDO mappings not written explicitly");
 
@@ -112,7 +118,23 @@ TraceReport CheckCia402Trace(const std::vector<can::CanFrameEvent>& t, const Tra
       });
       if (at == npos) fail(node + "ladder hop " + std::to_string(hop + 1) + " not confirmed");
     }
-    if (at != npos && w.expect_motion) {
+    if (at != npos && w.expect_motion && position_mode) {
+      const size_t rise = Find(t, at, [&](const can::CanFrameEvent& e) {
+        return e.id() == cob::kRpdo1 + n && e.frame.len == 6 &&
+               (GetU16(e.frame.data) & cw::kNewSetpoint);
+      });
+      const size_t ack = rise == npos ? npos : Find(t, rise, [&](const can::CanFrameEvent& e) {
+        return e.id() == cob::kTpdo1 + n && e.frame.len >= 2 &&
+               (GetU16(e.frame.data) & sw::kSetpointAcknowledge);
+      });
+      const size_t fall = ack == npos ? npos : Find(t, ack, [&](const can::CanFrameEvent& e) {
+        return e.id() == cob::kRpdo1 + n && e.frame.len == 6 &&
+               !(GetU16(e.frame.data) & cw::kNewSetpoint);
+      });
+      if (rise == npos) fail(node + "no set-point (controlword bit 4) after operation enabled");
+      if (rise != npos && ack == npos) fail(node + "set-point never acknowledged (bit 12)");
+      if (ack != npos && fall == npos) fail(node + "bit 4 not dropped after the acknowledge");
+    } else if (at != npos && w.expect_motion) {
       const size_t moving = Find(t, at, [&](const can::CanFrameEvent& e) {
         return e.id() == cob::kRpdo1 + n && e.frame.len == 6 && GetI32(e.frame.data + 2) != 0;
       });

@@ -1,6 +1,7 @@
-// A simulated robot's CAN side for tests: an in-process bus, two SimDrives, the DiffDriveMaster
-// (behind a FaultyCanBus so tests can hurt its view of the bus), a lockstep runner on a SimClock,
-// and a trace of every frame on the bus.
+// A simulated robot's CAN side for tests: an in-process bus, two SimDrives (and a third, in
+// profile position mode, when the options name a pan head), the DiffDriveMaster (behind a
+// FaultyCanBus so tests can hurt its view of the bus), a lockstep runner on a SimClock, and a
+// trace of every frame on the bus.
 #pragma once
 
 #include <memory>
@@ -24,6 +25,20 @@ inline DiffDriveOptions TestMasterOptions() {
   return o;
 }
 
+// The wheels of TestMasterOptions() and a pan head on node 3.
+inline DiffDriveOptions TestHeadOptions() {
+  DiffDriveOptions o = TestMasterOptions();
+  o.head.node_id = 3;
+  return o;
+}
+
+inline sim::SimDriveOptions HeadDriveOptions() {
+  sim::SimDriveOptions o;
+  o.profile_velocity = false;
+  o.profile_position = true;
+  return o;
+}
+
 struct MotorRig {
   explicit MotorRig(DiffDriveOptions mo = TestMasterOptions(), sim::SimDriveOptions left_o = {},
                     sim::SimDriveOptions right_o = {})
@@ -37,6 +52,11 @@ struct MotorRig {
         right(*right_bus, WithNode(right_o, mo.right_node_id), clock.now()),
         master(master_bus, mo),
         loop(clock, std::chrono::milliseconds(1)) {
+    if (mo.head.present()) {
+      head_bus = net.connect("head");
+      head = std::make_unique<sim::SimDrive>(
+          *head_bus, WithNode(HeadDriveOptions(), mo.head.node_id), clock.now());
+    }
     net.set_tap([this](const can::CanFrameEvent& ev, const std::string&) { trace.push_back(ev); });
     loop.add(
         [this](Timestamp now) {
@@ -45,6 +65,7 @@ struct MotorRig {
         [this] { return master_alive ? master.process_bus() : 0; });
     loop.add(left);
     loop.add(right);
+    if (head) loop.add(*head);
   }
 
   static sim::SimDriveOptions WithNode(sim::SimDriveOptions o, uint8_t node) {
@@ -88,9 +109,10 @@ struct MotorRig {
 
   SimClock clock;
   can::InProcessCanNetwork net;
-  std::unique_ptr<can::CanBus> master_endpoint, left_bus, right_bus;
+  std::unique_ptr<can::CanBus> master_endpoint, left_bus, right_bus, head_bus;
   can::FaultyCanBus master_bus;
   sim::SimDrive left, right;
+  std::unique_ptr<sim::SimDrive> head;  // when the options name a pan head
   DiffDriveMaster master;
   sim::CanLockstep loop;
   std::vector<can::CanFrameEvent> trace;
