@@ -7,6 +7,10 @@
 // 2. With --bus IFACE (SocketCAN, e.g. vcan0 in the HIL VM): the same master and two SimDrives on
 //    kernel sockets, in real time; latency from step() to the kernel's receive timestamp of the
 //    RPDO on a monitoring socket, and to the monitor's userland.
+// 2b. The stereo pan head (third node, profile position mode), in-process: wall time from
+//    set_pan_target() + step() to the RPDO carrying the new set-point (controlword bit 4) being
+//    receivable; and on the simulated clock, from a new pan command to the drive's acknowledge
+//    (statusword bit 12 seen by the master) and to target reached, for 0.5 rad steps.
 // 3. Odometry frame loss at 100 Hz for --seconds of simulated time (SimClock, in-process bus),
 //    once clean and once with --drop of the master's received frames lost, with a moving profile;
 //    reports TPDO2 frames expected/lost, odometry updates, and the wheel-angle error against the
@@ -15,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <vector>
 
 #include "daemon/bench/args.h"
@@ -23,6 +28,7 @@
 #include "drivers/can/faulty_bus.h"
 #include "drivers/can/in_process_bus.h"
 #include "drivers/can/socketcan_bus.h"
+#include "drivers/motor/canopen_frames.h"
 #include "drivers/motor/diff_drive_master.h"
 #include "drivers/sim/drive/can_lockstep.h"
 #include "drivers/sim/drive/sim_drive.h"
@@ -43,30 +49,39 @@ Percentiles Summarise(std::vector<double> v) {
   return {v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 99 / 100)], v.back()};
 }
 
-motor::DiffDriveOptions Options() {
+motor::DiffDriveOptions Options(bool head = false) {
   motor::DiffDriveOptions o;
   o.geometry.counts_per_rev = 4096;
   o.geometry.invert_right = true;
+  if (head) o.head.node_id = 3;
   return o;
 }
 
 // The in-process robot: master (behind a fault wrapper), two drives, a monitor endpoint.
 struct InProcessRig {
-  explicit InProcessRig(const can::CanFaultOptions& faults = {})
+  explicit InProcessRig(const can::CanFaultOptions& faults = {}, bool with_head = false)
       : clock(Timestamp{seconds(10)}),
         net(clock),
         mep(net.connect("master")),
         lep(net.connect("left")),
         rep(net.connect("right")),
-        monitor(net.connect("monitor", {{0x201, CAN_SFF_MASK}})),
+        monitor(net.connect("monitor", {{with_head ? 0x203u : 0x201u, CAN_SFF_MASK}})),
         faulty(*mep, clock, faults),
         left(*lep, Drive(1), clock.now()),
         right(*rep, Drive(2), clock.now()),
-        master(faulty, Options()),
+        master(faulty, Options(with_head)),
         loop(clock, milliseconds(1)) {
     loop.add(master);
     loop.add(left);
     loop.add(right);
+    if (with_head) {
+      hep = net.connect("head");
+      sim::SimDriveOptions o = Drive(3);
+      o.profile_velocity = false;
+      o.profile_position = true;
+      head = std::make_unique<sim::SimDrive>(*hep, o, clock.now());
+      loop.add(*head);
+    }
   }
   static sim::SimDriveOptions Drive(uint8_t n) {
     sim::SimDriveOptions o;
@@ -77,16 +92,19 @@ struct InProcessRig {
     if (!master.start().ok()) return false;
     for (int i = 0; i < 5000; ++i) {
       master.set_wheel_velocities(0, 0, clock.now());
+      master.set_pan_target(0, clock.now());
       loop.tick();
-      if (master.state().motion_allowed) return true;
+      if (master.state().motion_allowed && (!head || master.head_state().motion_allowed))
+        return true;
     }
     return false;
   }
   SimClock clock;
   can::InProcessCanNetwork net;
-  std::unique_ptr<can::CanBus> mep, lep, rep, monitor;
+  std::unique_ptr<can::CanBus> mep, lep, rep, monitor, hep;
   can::FaultyCanBus faulty;
   sim::SimDrive left, right;
+  std::unique_ptr<sim::SimDrive> head;
   motor::DiffDriveMaster master;
   sim::CanLockstep loop;
 };
@@ -123,6 +141,72 @@ int InProcessLatency(long cycles) {
       "max %.2f us over %zu cycles\n",
       p.p50, p.p99, p.max, us.size());
   return us.size() > static_cast<size_t>(cycles) / 2 ? 0 : 1;
+}
+
+int HeadLatency(long cycles) {
+  InProcessRig rig({}, /*with_head=*/true);
+  if (!rig.bring_up()) {
+    std::fprintf(stderr, "can: in-process bring-up with the head failed\n");
+    return 1;
+  }
+  const motor::PanHeadOptions& h = rig.master.options().head;
+  std::vector<double> wall_us, ack_ms, reached_ms;
+  can::CanFrameEvent ev;
+  double pan = 0.0;
+  for (long i = 0; i < cycles; ++i) {
+    // A new 0.5 rad step, alternating sides; tick until the master's next SYNC is due.
+    pan = (i % 2 == 0) ? 0.5 : 0.0;
+    const uint64_t acked = rig.master.head_state().setpoints_acknowledged;
+    while (rig.monitor->receive(&ev) == 1) {
+    }
+    rig.clock.advance_to(rig.master.next_deadline());
+    const Timestamp t0 = rig.clock.now();
+    const auto w0 = SteadyClock::now();
+    rig.master.set_wheel_velocities(0, 0, t0);
+    rig.master.set_pan_target(pan, t0);
+    rig.master.step(t0);
+    bool got = false;
+    while (rig.monitor->receive(&ev) == 1)
+      got |= (motor::GetU16(ev.frame.data) & motor::cw::kNewSetpoint) != 0;
+    const auto w1 = SteadyClock::now();
+    if (got) wall_us.push_back(std::chrono::duration<double, std::micro>(w1 - w0).count());
+    // Let the peers answer, then run on the simulated clock until acknowledged and reached.
+    rig.left.step(t0);
+    rig.right.step(t0);
+    rig.head->step(t0);
+    for (int round = 0; round < 10; ++round)
+      if (rig.left.process_bus() + rig.right.process_bus() + rig.head->process_bus() +
+              rig.master.process_bus() ==
+          0)
+        break;
+    bool have_ack = false;
+    const Timestamp limit = t0 + seconds(2);
+    while (rig.clock.now() < limit) {
+      const motor::PanHeadState s = rig.master.head_state();
+      if (!have_ack && s.setpoints_acknowledged > acked) {
+        have_ack = true;
+        ack_ms.push_back(ToMillis(rig.clock.now() - t0));
+      }
+      if (have_ack && s.target_reached && std::abs(s.position_rad - pan) < h.counts_to_rad(1)) {
+        reached_ms.push_back(ToMillis(rig.clock.now() - t0));
+        break;
+      }
+      rig.master.set_wheel_velocities(0, 0, rig.clock.now());
+      rig.master.set_pan_target(pan, rig.clock.now());
+      rig.loop.tick();
+    }
+  }
+  const Percentiles w = Summarise(wall_us), a = Summarise(ack_ms), r = Summarise(reached_ms);
+  std::printf(
+      "can head in-process: set_pan_target + step() -> set-point RPDO on the bus: p50 %.2f us, "
+      "p99 %.2f us, max %.2f us over %zu commands\n",
+      w.p50, w.p99, w.max, wall_us.size());
+  std::printf(
+      "can head simulated time, 0.5 rad steps: command -> set-point acknowledged p50 %.1f ms, "
+      "max %.1f ms; -> target reached (measured at SYNC) p50 %.1f ms, max %.1f ms (%zu of %ld "
+      "steps reached)\n",
+      a.p50, a.max, r.p50, r.max, reached_ms.size(), cycles);
+  return reached_ms.size() == static_cast<size_t>(cycles) ? 0 : 1;
 }
 
 int SocketCanLatency(const std::string& iface, long cycles) {
@@ -265,6 +349,7 @@ int RunCan(const std::vector<std::string>& argv) {
   }
   SetLogLevel(LogLevel::kWarning);
   int rc = InProcessLatency(*cycles);
+  rc |= HeadLatency(std::min<long>(*cycles, 200));
   if (args->has("bus")) rc |= SocketCanLatency(args->str("bus"), *cycles);
   rc |= OdometryLoss(*secs, 0.0);
   if (*drop > 0) rc |= OdometryLoss(*secs, *drop);

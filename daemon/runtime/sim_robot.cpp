@@ -46,6 +46,7 @@ motor::DiffDriveOptions MasterOptionsFromConfig(const CanConfig& can, double con
   o.accel_radps2 = can.accel_mps2 / can.wheel_radius_m;
   o.decel_radps2 = o.accel_radps2;
   o.quick_stop_decel_radps2 = 3.0 * o.accel_radps2;
+  o.head.node_id = static_cast<uint8_t>(can.head_node_id);  // 0: no head
   return o;
 }
 
@@ -64,6 +65,14 @@ SimRobot::SimRobot(SimClock& clock, const Config& config, const sim::World& worl
   lockstep_.add(master_);
   lockstep_.add(left_);
   lockstep_.add(right_);
+  if (mo_.head.present()) {
+    sim::SimDriveOptions ho = DriveOptions(mo_.head.node_id, config);
+    ho.profile_velocity = false;
+    ho.profile_position = true;
+    head_bus_ = net_.connect("head");
+    head_ = std::make_unique<sim::SimDrive>(*head_bus_, ho, clock.now());
+    lockstep_.add(*head_);
+  }
 }
 
 Result<std::unique_ptr<SimRobot>> SimRobot::Create(SimClock& clock, const Config& config,
@@ -76,6 +85,7 @@ Result<std::unique_ptr<SimRobot>> SimRobot::Create(SimClock& clock, const Config
 
 void SimRobot::Tick() {
   master_.set_wheel_velocities(left_radps_, right_radps_, command_time_);
+  if (have_pan_) master_.set_pan_target(pan_rad_, pan_time_);
   lockstep_.tick();
   // The drives' wheel speeds (forward positive) are the body's wheel set-points.
   const auto& g = mo_.geometry;
@@ -123,6 +133,12 @@ void SimRobot::Command(double v_mps, double w_radps, Timestamp now) {
   left_radps_ = (v_mps - w_radps * g.track_m / 2) / g.wheel_radius_m;
   right_radps_ = (v_mps + w_radps * g.track_m / 2) / g.wheel_radius_m;
   command_time_ = now;
+}
+
+void SimRobot::CommandPan(double pan_rad, Timestamp now) {
+  have_pan_ = true;
+  pan_rad_ = pan_rad;
+  pan_time_ = now;
 }
 
 void SimRobot::Shutdown(Timestamp now) {

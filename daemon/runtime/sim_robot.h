@@ -7,6 +7,11 @@
 // Per CAN tick (1 ms): master.step, drives.step, frames delivered; then the drives' wheel
 // velocities become the body plant's wheel set-points and the plant advances one tick.
 //
+// With [can] head_node_id != 0 the stereo pan head is a third simulated drive (profile position
+// mode) on the same bus: CommandPan() takes the state machine's pan_target_rad, head() is the
+// head as the master measures it (0x6064 latched at SYNC) — the angle the stereo renderer must
+// render at and the obstacle grid must register through.
+//
 // Thread-safety: control thread only (it is a MotionBackend).
 #pragma once
 
@@ -39,6 +44,10 @@ class SimRobot final : public MotionBackend {
   void Shutdown(Timestamp now) override;
   TruthSample truth() const override;
 
+  // The stereo pan head (no-ops / !present without one). Control thread, like the rest.
+  void CommandPan(double pan_rad, Timestamp now);
+  motor::PanHeadState head() const { return master_.head_state(); }
+
   const motor::DiffDriveMaster& master() const { return master_; }
 
  private:
@@ -50,11 +59,16 @@ class SimRobot final : public MotionBackend {
   can::InProcessCanNetwork net_;
   std::unique_ptr<can::CanBus> master_bus_, left_bus_, right_bus_;
   sim::SimDrive left_, right_;
+  std::unique_ptr<can::CanBus> head_bus_;
+  std::unique_ptr<sim::SimDrive> head_;  // when the config names a head
   motor::DiffDriveMaster master_;
   sim::RobotPlant plant_;
   sim::CanLockstep lockstep_;
   double left_radps_ = 0, right_radps_ = 0;
   Timestamp command_time_{0};
+  bool have_pan_ = false;
+  double pan_rad_ = 0;
+  Timestamp pan_time_{0};
 };
 
 }  // namespace omninav

@@ -1,14 +1,19 @@
 // omninav-simdrive: one simulated CiA 402 drive on a SocketCAN interface (vcan0 in the HIL VM),
 // a real peer for the master and for can-utils.
 //
-//   omninav-simdrive --bus vcan0 --node 1 [--status-file PATH] [--report-ms 100]
-//                    [--fault-at-ms T] [--reboot-at-ms T] [--die-at-ms T]
+//   omninav-simdrive --bus vcan0 --node 1 [--mode velocity|position] [--status-file PATH]
+//                    [--report-ms 100] [--fault-at-ms T] [--reboot-at-ms T] [--die-at-ms T]
 //                    [--noise-counts S] [--slip F] [--initial-counts C] [-v]
+//
+// --mode velocity (default): a wheel drive, profile velocity mode (0x6060 = 3) only.
+// --mode position: the stereo pan head, profile position mode (0x6060 = 1) only: trapezoidal
+// moves to the target position, software limits 0x607D, the set-point handshake.
 //
 // Signals: SIGUSR1 injects a drive fault (EMCY 0x2310), SIGUSR2 reboots the drive, SIGTERM/SIGINT
 // end it. --*-at-ms schedule the same faults at a time after start (for scripted HIL runs). The
 // status file (JSON, rewritten atomically every --report-ms and at exit) holds the plant truth:
-// true position in counts, velocity, power and NMT state, counters.
+// true position in counts, velocity, power and NMT state, counters (and, in position mode, the
+// set-point being moved to and how many were accepted).
 #include <sys/signalfd.h>
 
 #include <algorithm>
@@ -33,6 +38,7 @@ using std::chrono::milliseconds;
 struct Flags {
   std::string bus = "vcan0";
   int node = 1;
+  bool position_mode = false;
   std::string status_file;
   long report_ms = 100;
   long fault_at_ms = -1, reboot_at_ms = -1, die_at_ms = -1;
@@ -43,7 +49,8 @@ struct Flags {
 [[noreturn]] void Usage(const char* why) {
   std::fprintf(stderr,
                "omninav-simdrive: %s\nusage: omninav-simdrive --bus IFACE --node N "
-               "[--status-file PATH] [--report-ms MS] [--fault-at-ms T] [--reboot-at-ms T] "
+               "[--mode velocity|position] [--status-file PATH] [--report-ms MS] [--fault-at-ms T] "
+               "[--reboot-at-ms T] "
                "[--die-at-ms T] [--noise-counts S] [--slip F] [--initial-counts C] [-v]\n",
                why);
   std::exit(2);
@@ -69,7 +76,11 @@ Flags Parse(int argc, char** argv) {
       f.bus = value();
     else if (a == "--node")
       f.node = static_cast<int>(Number("--node", value()));
-    else if (a == "--status-file")
+    else if (a == "--mode") {
+      const std::string m = value();
+      if (m != "velocity" && m != "position") Usage("--mode must be velocity or position");
+      f.position_mode = m == "position";
+    } else if (a == "--status-file")
       f.status_file = value();
     else if (a == "--report-ms")
       f.report_ms = static_cast<long>(Number("--report-ms", value()));
@@ -106,7 +117,9 @@ void WriteStatus(const Flags& f, const sim::SimDrive& d, Timestamp now, bool fin
       "\"ground_travel_counts\":%.3f,\"velocity_counts_per_s\":%.3f,\"target_counts_per_s\":%d,"
       "\"power\":\"%s\",\"nmt\":\"%s\",\"dead\":%s,\"boots\":%llu,\"sync_received\":%llu,"
       "\"rpdo_received\":%llu,\"tpdo_sent\":%llu,\"sdo_requests\":%llu,\"emcy_sent\":%llu,"
-      "\"consumer_timeouts\":%llu,\"fault_resets\":%llu,\"tx_errors\":%llu}\n",
+      "\"consumer_timeouts\":%llu,\"fault_resets\":%llu,\"tx_errors\":%llu,"
+      "\"mode\":\"%s\",\"counter_position_counts\":%.3f,\"position_target_counts\":%.3f,"
+      "\"setpoints_accepted\":%llu}\n",
       f.node, ToSeconds(now), final_report ? "true" : "false", d.plant().true_position_counts(),
       d.plant().ground_travel_counts(), d.plant().velocity(), d.target_velocity(),
       motor::ToString(d.power()), motor::ToString(d.nmt()), d.dead() ? "true" : "false",
@@ -115,8 +128,9 @@ void WriteStatus(const Flags& f, const sim::SimDrive& d, Timestamp now, bool fin
       static_cast<unsigned long long>(s.tpdo_sent), static_cast<unsigned long long>(s.sdo_requests),
       static_cast<unsigned long long>(s.emcy_sent),
       static_cast<unsigned long long>(s.consumer_timeouts),
-      static_cast<unsigned long long>(s.fault_resets),
-      static_cast<unsigned long long>(s.tx_errors));
+      static_cast<unsigned long long>(s.fault_resets), static_cast<unsigned long long>(s.tx_errors),
+      f.position_mode ? "position" : "velocity", d.plant().counter_position(), d.position_target(),
+      static_cast<unsigned long long>(d.setpoints_accepted()));
   const std::string tmp = f.status_file + ".tmp";
   FILE* out = std::fopen(tmp.c_str(), "we");
   if (!out) return;
@@ -158,12 +172,15 @@ int main(int argc, char** argv) {
   const Timestamp t0 = clock.now();
   sim::SimDriveOptions o;
   o.node_id = n;
+  o.profile_velocity = !f.position_mode;
+  o.profile_position = f.position_mode;
   o.plant.encoder_noise_counts = f.noise;
   o.plant.slip_fraction = f.slip;
   o.plant.initial_position_counts = f.initial;
   o.plant.seed = n;
   sim::SimDrive drive(**bus, o, t0);
-  OMNI_INFO("simdrive", "node %d on %s", f.node, f.bus.c_str());
+  OMNI_INFO("simdrive", "node %d on %s, %s mode", f.node, f.bus.c_str(),
+            f.position_mode ? "profile position" : "profile velocity");
 
   // Sleep until a frame arrives or a timer of the drive is due (at most 5 ms, for the ramps):
   // no fixed fast tick, so several drives fit in a slow emulated VM.

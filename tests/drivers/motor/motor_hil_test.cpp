@@ -96,7 +96,8 @@ std::string StatusString(const std::string& path, const std::string& key) {
 }
 
 struct HilMaster {
-  explicit HilMaster(can::CanBus& raw) : faulty(raw, clock), master(faulty, TestOptions()) {}
+  explicit HilMaster(can::CanBus& raw, const DiffDriveOptions& o = TestOptions())
+      : faulty(raw, clock), master(faulty, o) {}
   // Protocol as on the robot, timeouts stretched: an emulated (TCG) VM on a busy host stalls for
   // hundreds of milliseconds at times, and a stall must not read as a dead node.
   static DiffDriveOptions TestOptions() {
@@ -114,6 +115,15 @@ struct HilMaster {
     o.start_timeout = milliseconds(2000);
     return o;
   }
+  // The same with the stereo pan head on node 3, its timeouts stretched the same way.
+  static DiffDriveOptions HeadTestOptions() {
+    DiffDriveOptions o = TestOptions();
+    o.head.node_id = 3;
+    o.head.command_timeout = milliseconds(1000);
+    o.head.feedback_timeout = milliseconds(500);
+    o.head.setpoint_ack_timeout = milliseconds(500);
+    return o;
+  }
   // Runs the CAN thread's loop for `d` of real time, commanding (l, r).
   void run_for(Duration d, double l, double r) {
     run_until([] { return false; }, d, l, r);
@@ -128,6 +138,7 @@ struct HilMaster {
       master.process_bus();
       now = clock.now();
       master.set_wheel_velocities(l, r, now);
+      if (command_pan) master.set_pan_target(pan, now);
       const uint64_t rpdos = master.state().counters.rpdo_sent;
       master.step(now);
       if (master.state().counters.rpdo_sent != rpdos) step_times.push_back(now);
@@ -136,27 +147,63 @@ struct HilMaster {
     return false;
   }
   bool moving() const { return master.state().motion_allowed; }
+  bool head_ready() const { return master.head_state().motion_allowed; }
 
   MonotonicClock clock;
   can::FaultyCanBus faulty;
   DiffDriveMaster master;
   std::vector<Timestamp> step_times;  // step() calls that sent RPDOs
+  double pan = 0.0;                   // commanded every loop while command_pan
+  bool command_pan = true;
 };
 
-std::unique_ptr<can::SocketCanBus> OpenMasterBus() {
+std::unique_ptr<can::SocketCanBus> OpenMasterBus(
+    const DiffDriveOptions& options = HilMaster::TestOptions()) {
   can::SocketCanOptions o;
   o.interface = kIface;
-  o.filters = DiffDriveMaster::Filters(HilMaster::TestOptions());
+  o.filters = DiffDriveMaster::Filters(options);
   auto bus = can::SocketCanBus::Open(o);
   EXPECT_TRUE(bus.ok()) << bus.status().ToString();
   return bus.ok() ? std::move(bus.value()) : nullptr;
 }
 
-TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
+void EnsureVcan0() {
   if (std::system("ip link show vcan0 >/dev/null 2>&1") != 0) {
     ASSERT_EQ(std::system("ip link add dev vcan0 type vcan && ip link set vcan0 up"), 0)
         << "no vcan0 and cannot create it: is this the HIL VM?";
   }
+}
+
+// Waits (bounded) until every status file exists: a simdrive writes it after its first loop.
+bool WaitForStatusFiles(const std::vector<std::string>& files) {
+  MonotonicClock clock;
+  const Timestamp end = clock.now() + seconds(10);
+  auto all = [&] {
+    for (const auto& f : files)
+      if (::access(f.c_str(), R_OK) != 0) return false;
+    return true;
+  };
+  while (!all() && clock.now() < end) clock.sleep_until(clock.now() + milliseconds(10));
+  return all();
+}
+
+std::vector<can::CanFrameEvent> ReadCandump(const std::string& log, size_t* bad_lines) {
+  std::ifstream in(log);
+  std::vector<can::CanFrameEvent> trace;
+  std::string line;
+  *bad_lines = 0;
+  while (std::getline(in, line)) {
+    auto r = can::ParseCandumpLine(line);
+    if (r.ok())
+      trace.push_back(r->event);
+    else
+      ++*bad_lines;
+  }
+  return trace;
+}
+
+TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
+  ASSERT_NO_FATAL_FAILURE(EnsureVcan0());
   const std::string dir = BuildDir() + "/hil";
   ::mkdir(dir.c_str(), 0755);
   const std::string log = dir + "/candump.log";
@@ -173,13 +220,8 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   Child d1({simdrive, "--bus", kIface, "--node", "1", "--status-file", st1, "--report-ms", "20"});
   Child d2({simdrive, "--bus", kIface, "--node", "2", "--status-file", st2, "--report-ms", "20"});
   ASSERT_TRUE(d1.ok() && d2.ok());
-  // Wait (bounded) until both drives are up: their status files appear after their first loop.
   MonotonicClock clock;
-  const Timestamp wait_end = clock.now() + seconds(10);
-  while ((::access(st1.c_str(), R_OK) || ::access(st2.c_str(), R_OK)) && clock.now() < wait_end)
-    clock.sleep_until(clock.now() + milliseconds(10));
-  ASSERT_EQ(::access(st1.c_str(), R_OK), 0) << "simdrive 1 did not start";
-  ASSERT_EQ(::access(st2.c_str(), R_OK), 0) << "simdrive 2 did not start";
+  ASSERT_TRUE(WaitForStatusFiles({st1, st2})) << "a simdrive did not start";
 
   auto bus = OpenMasterBus();
   ASSERT_TRUE(bus);
@@ -296,17 +338,8 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   candump.stop();
 
   // The recorded bus: the whole sequence, with SYNC at 10 ms, and the consumer's reaction time.
-  std::ifstream in(log);
-  std::vector<can::CanFrameEvent> trace;
-  std::string line;
   size_t bad_lines = 0;
-  while (std::getline(in, line)) {
-    auto r = can::ParseCandumpLine(line);
-    if (r.ok())
-      trace.push_back(r->event);
-    else
-      ++bad_lines;
-  }
+  const std::vector<can::CanFrameEvent> trace = ReadCandump(log, &bad_lines);
   EXPECT_EQ(bad_lines, 0u);
   ASSERT_GT(trace.size(), 1000u) << "candump recorded too little: " << log;
   TraceExpectations want;
@@ -333,6 +366,119 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
               reaction_ms);
   EXPECT_GE(reaction_ms, kConsumerMs);
   EXPECT_LE(reaction_ms, kConsumerMs + 1000.0);  // the drive process must get the CPU
+}
+
+// The stereo pan head: a third omninav-simdrive in profile position mode (node 3) beside the two
+// wheel drives. Bring-up in mode 1, a move to a target checked against the drive's own plant,
+// the set-point handshake on the recorded bus, halt on a stale command, a fault and recovery.
+TEST(MotorHil, PanHeadInProfilePositionModeOnVcan0) {
+  ASSERT_NO_FATAL_FAILURE(EnsureVcan0());
+  const std::string dir = BuildDir() + "/hil";
+  ::mkdir(dir.c_str(), 0755);
+  const std::string log = dir + "/candump-head.log";
+  char tmpl[] = "/tmp/omninav-head-hil-XXXXXX";
+  ASSERT_NE(::mkdtemp(tmpl), nullptr);
+  const std::string st[3] = {std::string(tmpl) + "/simdrive-1.json",
+                             std::string(tmpl) + "/simdrive-2.json",
+                             std::string(tmpl) + "/simdrive-3.json"};
+  Child candump({"candump", "-L", std::string(kIface) + ",0:0,#FFFFFFFF"}, log);
+  ASSERT_TRUE(candump.ok()) << "candump (can-utils) not found";
+  const std::string simdrive = BuildDir() + "/bin/omninav-simdrive";
+  Child d1({simdrive, "--bus", kIface, "--node", "1", "--status-file", st[0]});
+  Child d2({simdrive, "--bus", kIface, "--node", "2", "--status-file", st[1]});
+  Child d3({simdrive, "--bus", kIface, "--node", "3", "--mode", "position", "--status-file", st[2],
+            "--report-ms", "20"});
+  ASSERT_TRUE(d1.ok() && d2.ok() && d3.ok());
+  ASSERT_TRUE(WaitForStatusFiles({st[0], st[1], st[2]})) << "a simdrive did not start";
+
+  const DiffDriveOptions options = HilMaster::HeadTestOptions();
+  const PanHeadOptions& h = options.head;
+  auto bus = OpenMasterBus(options);
+  ASSERT_TRUE(bus);
+  {
+    HilMaster m(*bus, options);
+    ASSERT_TRUE(m.master.start().ok());
+    ASSERT_TRUE(m.run_until([&] { return m.moving() && m.head_ready(); }, seconds(30), 0, 0))
+        << "not enabled; wheel reasons 0x" << std::hex << m.master.state().stop_reasons
+        << ", head reasons 0x" << m.master.head_state().stop_reasons;
+    EXPECT_EQ(m.master.state().head_drive.mode_display, 1);
+
+    // A move to 0.8 rad: acknowledged, reached, and the drive's plant agrees with the master.
+    const uint64_t acked0 = m.master.head_state().setpoints_acknowledged;
+    m.pan = 0.8;
+    const Timestamp t0 = m.clock.now();
+    ASSERT_TRUE(m.run_until([&] { return m.master.head_state().setpoints_acknowledged > acked0; },
+                            seconds(5), 0, 0));
+    const double ack_ms = ToMillis(m.clock.now() - t0);
+    ASSERT_TRUE(m.run_until(
+        [&] {
+          const PanHeadState s = m.master.head_state();
+          return s.target_reached && std::abs(s.position_rad - 0.8) < h.counts_to_rad(2);
+        },
+        seconds(10), 0, 0));
+    const double reached_ms = ToMillis(m.clock.now() - t0);
+    std::printf(
+        "pan head on %s: 0.8 rad set-point acknowledged after %.1f ms, reached after %.1f "
+        "ms (profile: ~520 ms of motion)\n",
+        kIface, ack_ms, reached_ms);
+    m.run_for(milliseconds(200), 0, 0);  // the status file catches up
+    EXPECT_NEAR(StatusNumber(st[2], "counter_position_counts"), h.rad_to_counts(0.8), 1.0);
+    EXPECT_EQ(StatusString(st[2], "mode"), "position");
+
+    // Stale command: the head halts short of a long move and holds.
+    m.pan = -1.3;
+    m.run_for(milliseconds(100), 0, 0);
+    m.command_pan = false;
+    EXPECT_TRUE(
+        m.run_until([&] { return (m.master.head_state().stop_reasons & stop::kDeadman) != 0; },
+                    seconds(3), 0, 0));
+    m.run_for(milliseconds(1000), 0, 0);
+    const double held = StatusNumber(st[2], "counter_position_counts");
+    EXPECT_GT(held, h.rad_to_counts(-1.3) + 100) << "the halt did not stop the move";
+    EXPECT_NEAR(StatusNumber(st[2], "velocity_counts_per_s"), 0.0, 1.0);
+    EXPECT_TRUE(m.master.head_state().halted);
+    EXPECT_TRUE(m.moving()) << "the wheels do not depend on the head";
+
+    // A head fault (SIGUSR1): stopped, reset by the ladder, then on to a new target.
+    m.command_pan = true;
+    m.pan = 0.3;
+    d3.signal(SIGUSR1);
+    EXPECT_TRUE(
+        m.run_until([&] { return (m.master.head_state().stop_reasons & stop::kDriveFault) != 0; },
+                    seconds(3), 0, 0));
+    EXPECT_TRUE(m.run_until(
+        [&] {
+          const PanHeadState s = m.master.head_state();
+          return s.motion_allowed && s.target_reached && std::abs(s.position_rad - 0.3) < 0.002;
+        },
+        seconds(15), 0, 0))
+        << "no recovery";
+    EXPECT_GE(m.master.state().head_drive.fault_resets, 1u);
+    m.master.shutdown(m.clock.now());
+    EXPECT_TRUE(m.run_until([&] { return m.master.shut_down(); }, seconds(10), 0, 0));
+  }
+  d1.stop();
+  d2.stop();
+  d3.stop();
+  candump.stop();
+
+  size_t bad_lines = 0;
+  const std::vector<can::CanFrameEvent> trace = ReadCandump(log, &bad_lines);
+  EXPECT_EQ(bad_lines, 0u);
+  ASSERT_GT(trace.size(), 500u) << "candump recorded too little: " << log;
+  TraceExpectations want;
+  want.sync_period = options.cycle;
+  want.sync_period_tolerance = 0.5;
+  want.drive_nodes = {1, 2};
+  want.expect_motion = false;  // the wheels stood still
+  const TraceReport wheels = CheckCia402Trace(trace, want);
+  EXPECT_TRUE(wheels.ok()) << wheels.summary();
+  want.drive_nodes = {};
+  want.position_nodes = {3};
+  want.expect_motion = true;  // the set-point handshake
+  const TraceReport head = CheckCia402Trace(trace, want);
+  EXPECT_TRUE(head.ok()) << head.summary();
+  std::printf("candump (head run): %zu frames; %s\n", trace.size(), head.summary().c_str());
 }
 
 }  // namespace
