@@ -205,6 +205,12 @@ int SocketCanLatency(const std::string& iface, long cycles) {
               static_cast<unsigned long long>(s.counters.odometry_frames_lost),
               static_cast<unsigned long long>(s.counters.odometry_frames_expected),
               static_cast<unsigned long long>(s.counters.tx_errors));
+  // A figure from a run in which RPDOs went missing or the drives stopped would be no figure.
+  if (kernel_us.size() != static_cast<size_t>(cycles) || !s.motion_allowed) {
+    std::fprintf(stderr, "can: SocketCAN %s: %zu of %ld RPDOs seen, motion %s\n", iface.c_str(),
+                 kernel_us.size(), cycles, s.motion_allowed ? "allowed" : "stopped");
+    return 1;
+  }
   return 0;
 }
 

@@ -18,5 +18,9 @@ target_link_libraries(omninav_sim_world
   PUBLIC omninav_base omninav_opencv_core omninav_omni_calibration omninav_frame_source
   PRIVATE nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav_sim_world)
+# The per-pixel loops of the renderers and the noise are what bounds simulation speed; -O3 lets
+# GCC vectorise and inline them (the rest of the tree stays at the build type's level).
+set_source_files_properties(scene.cpp noise.cpp omni_renderer.cpp stereo_renderer.cpp
+  PROPERTIES COMPILE_OPTIONS "-O3")
 
 add_subdirectory(drive)

@@ -114,6 +114,12 @@ void SceneCaster::Cast(Vec2 origin, Vec2 dir, const LightField& field, ColumnHit
     h.cos_incidence = static_cast<float>(std::abs(Cross(dir, e)) / len);
     h.object = static_cast<uint16_t>(i);
     h.kind = SurfaceKind::kWall;
+    // Which pictures span this column's u is decided once per column, not once per pixel.
+    for (size_t k = 0; k < w.pictures.size() && k < 32; ++k) {
+      const float du = h.u_m - static_cast<float>(w.pictures[k].u0_m);
+      if (du >= 0 && du < static_cast<float>(w.pictures[k].width_m))
+        h.picture_mask |= uint32_t{1} << k;
+    }
     push(h);
   }
   for (size_t i = 0; i < world_.boxes.size(); ++i) {
@@ -177,7 +183,15 @@ const uint8_t* SceneCaster::ShadeSide(const Hit& h, float z_m, float log2_footpr
   switch (h.kind) {
     case SurfaceKind::kWall: {
       const Wall& w = world_.walls[h.object];
-      for (const Picture& p : w.pictures) {
+      for (uint32_t m = h.picture_mask; m != 0; m &= m - 1) {
+        const Picture& p = w.pictures[static_cast<size_t>(__builtin_ctz(m))];
+        const float dz = z_m - static_cast<float>(p.z0_m);
+        if (dz >= 0 && dz < static_cast<float>(p.height_m))
+          return p.texture->Sample(h.u_m - static_cast<float>(p.u0_m), dz,
+                                   p.texture->LevelFor(log2_footprint_m));
+      }
+      for (size_t k = 32; k < w.pictures.size(); ++k) {  // rare: walls with over 32 pictures
+        const Picture& p = w.pictures[k];
         const float du = h.u_m - static_cast<float>(p.u0_m), dz = z_m - static_cast<float>(p.z0_m);
         if (du >= 0 && dz >= 0 && du < static_cast<float>(p.width_m) &&
             dz < static_cast<float>(p.height_m))

@@ -71,6 +71,7 @@ struct Hit {
   float u_m = 0;              // surface coordinate at the entry point
   float cos_incidence = 1;    // |cos| between the ray and the surface normal at entry
   float light = 1;            // illumination of the side at the entry point (shading included)
+  uint32_t picture_mask = 0;  // walls: bit i set when picture i spans u_m (pictures 0-31)
   uint16_t object = 0;        // index into walls / boxes / people
   SurfaceKind kind = SurfaceKind::kWall;
 };

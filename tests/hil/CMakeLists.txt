@@ -11,3 +11,9 @@ set_tests_properties(hil PROPERTIES LABELS hil TIMEOUT 1200 PROCESSORS 2)
 
 add_test(NAME hil_guest_env COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/guest-env-test.sh)
 set_tests_properties(hil_guest_env PROPERTIES LABELS hil_guest TIMEOUT 60)
+
+# The CAN command latency on the kernel's vcan (omninav-bench can --bus): the figures are printed
+# into the guest log; the test fails if any RPDO went missing or the drives left OPERATION_ENABLED.
+add_test(NAME hil_guest_can_latency
+  COMMAND $<TARGET_FILE:omninav-bench> can --bus vcan0 --cycles 2000 --seconds 5 --drop 0)
+set_tests_properties(hil_guest_can_latency PROPERTIES LABELS hil_guest TIMEOUT 120)
