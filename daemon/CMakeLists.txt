@@ -1,4 +1,5 @@
 # daemon: omninavd, omninav CLI, omninav-bench, omninav-simdrive (thin mains over the libraries).
+add_subdirectory(services)
 add_subdirectory(config)
 add_subdirectory(server)
 add_subdirectory(cli)

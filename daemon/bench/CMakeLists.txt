@@ -10,6 +10,7 @@ target_include_directories(omninav_roam PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omninav_roam
   PUBLIC omninav_base omninav_can omninav_motor omninav_sim_world omninav_sim_drive
          omninav_vision omninav_homing omninav_obstacle_stereo omninav_statemachine omninav_storage
+         omninav_services
   PRIVATE omninav_opencv_vision)
 omninav_target_defaults(omninav_roam)
 

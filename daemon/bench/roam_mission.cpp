@@ -9,10 +9,10 @@
 #include <filesystem>
 #include <limits>
 
-#include "nav/homing/ibvs_homing.h"
-#include "nav/homing/waypoint_score.h"
-#include "nav/vision/matcher.h"
-#include "nav/vision/outlier_rejection.h"
+#include "daemon/services/localize.h"
+#include "daemon/services/node_storage.h"
+#include "daemon/services/observation.h"
+#include "daemon/services/route_planner.h"
 
 namespace omninav::roam {
 namespace {
@@ -31,32 +31,8 @@ uint64_t SplitMix(uint64_t& s) {
   return z ^ (z >> 31);
 }
 
-// The result of matching the current panorama against one node.
-struct Observation {
-  int positive = 0;
-  double ratio = 0;  // positive / node features
-  std::optional<HomeVector> home;
-  double rotation_rad = 0;
-  std::vector<double> bearings;  // of the positive matches (current panorama)
-};
-
-Observation Observe(const FeatureSet& cur, const FeatureSet& ref) {
-  Observation o;
-  if (cur.empty() || ref.empty()) return o;
-  auto m = MatchFeatures(cur, ref);
-  if (!m.ok()) return o;
-  const RejectionResult rej = RejectOutliers(cur, ref, *m);
-  o.positive = static_cast<int>(rej.inliers.size());
-  o.ratio = MatchingRatio(rej.inliers.size(), ref.size());
-  o.rotation_rad = rej.rotation_rad;
-  if (rej.inliers.empty()) return o;
-  for (const FeatureMatch& fm : rej.inliers)
-    o.bearings.push_back(cur.features[static_cast<size_t>(fm.current)].bearing_rad);
-  const std::vector<Correspondence> pairs = MakeCorrespondences(cur, ref, rej.inliers);
-  auto h = IbvsHoming(pairs, IbvsOptions{}, rej.rotation_rad);
-  if (h.ok()) o.home = *h;
-  return o;
-}
+using services::Observation;
+using services::Observe;
 
 sm::Params MissionParams() {
   sm::Params p;
@@ -160,7 +136,7 @@ void RoamMission::Vision() {
     if (std::hypot(od.x_m - score_from_.x_m, od.y_m - score_from_.y_m) >= 0.3) {
       TaughtNode& sn = nodes_[static_cast<size_t>(score_pending_)];
       const Observation o = Observe(*cur, sn.features);
-      const WaypointScore ws = ScoreWaypoint(o.bearings);
+      const WaypointScore ws = services::ScoreNode(*store_, sn.id, o).score;
       sn.score = ws.entropy;
       sn.score_ok = ws.acceptable;
       sn.scored = true;
@@ -178,111 +154,29 @@ void RoamMission::Vision() {
     }
   }
   if (n == nullptr) return;
-  const Observation o = Observe(*cur, n->features);
-  sm::VisualInput& v = in_.visual;
-  v = sm::VisualInput{};
-  v.valid = true;
-  v.node = target;
-  v.positive_matches = o.positive;
-  v.match_ratio = static_cast<float>(o.ratio);
-  v.stamp = robot_->now();
-  if (o.home) {
-    v.home_vx = static_cast<float>(o.home->vx);
-    v.home_vy = static_cast<float>(o.home->vy);
-    v.rotation_rad = static_cast<float>(o.home->rotation_rad.value_or(o.rotation_rad));
-    v.rotation_valid = true;
-    v.homing_error = static_cast<float>(o.home->norm());
-  } else {
-    v.positive_matches = 0;
-    v.homing_error = 1.0f;
-  }
+  in_.visual = services::ToVisualInput(Observe(*cur, n->features), target, robot_->now());
 }
 
+namespace {
+std::vector<services::NodeView> Views(const std::vector<TaughtNode>& nodes) {
+  std::vector<services::NodeView> v;
+  for (const TaughtNode& n : nodes) v.push_back({n.id, n.map_pose, &n.features});
+  return v;
+}
+}  // namespace
+
 sm::LocalizationInput RoamMission::Localize(uint32_t request_id) {
-  sm::LocalizationInput li;
-  li.request_id = request_id;
   auto cur = robot_->CaptureFeatures();
-  if (!cur.ok()) return li;
-  struct Cand {
-    double ratio;
-    size_t i;
-    double rot;
-  };
-  std::vector<Cand> c;
-  for (size_t i = 0; i < nodes_.size(); ++i) {
-    const Observation o = Observe(*cur, nodes_[i].features);
-    c.push_back({o.positive >= 20 ? o.ratio : 0.0, i, o.rotation_rad});
+  if (!cur.ok()) {
+    sm::LocalizationInput li;
+    li.request_id = request_id;
+    return li;
   }
-  std::sort(c.begin(), c.end(), [](const Cand& a, const Cand& b) { return a.ratio > b.ratio; });
-  if (c.empty() || c[0].ratio <= 0) return li;
-  const double second = c.size() > 1 ? c[1].ratio : 0.0;
-  li.ratio = static_cast<float>(second / c[0].ratio);
-  li.accepted = li.ratio <= 0.7f;
-  const TaughtNode& best = nodes_[c[0].i];
-  li.node = best.id;
-  li.node_pose = best.map_pose;
-  li.rotation_rad = static_cast<float>(c[0].rot);
-  li.rotation_valid = true;
-  for (size_t k = 0; k < c.size() && k < sm::kMaxCandidates; ++k) {
-    li.candidates[k] = nodes_[c[k].i].id;
-    li.num_candidates = static_cast<uint8_t>(k + 1);
-  }
-  return li;
+  return services::LocalizeView(request_id, *cur, Views(nodes_));
 }
 
 sm::Route RoamMission::Plan(uint32_t request_id, uint32_t from, uint32_t to) const {
-  sm::Route r;
-  r.request_id = request_id;
-  const size_t n = nodes_.size();
-  auto index = [&](uint32_t id) -> int {
-    for (size_t i = 0; i < n; ++i)
-      if (nodes_[i].id == id) return static_cast<int>(i);
-    return -1;
-  };
-  const int s = index(from), g = index(to);
-  if (s < 0 || g < 0) return r;
-  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-  std::vector<int> prev(n, -1);
-  std::vector<bool> done(n, false);
-  dist[static_cast<size_t>(s)] = 0;
-  for (size_t it = 0; it < n; ++it) {
-    int u = -1;
-    for (size_t i = 0; i < n; ++i)
-      if (!done[i] && (u < 0 || dist[i] < dist[static_cast<size_t>(u)])) u = static_cast<int>(i);
-    if (u < 0 || !std::isfinite(dist[static_cast<size_t>(u)])) break;
-    done[static_cast<size_t>(u)] = true;
-    for (const auto& [a, b] : edges_) {
-      const int ia = index(a), ib = index(b);
-      int v = -1;
-      if (ia == u) v = ib;
-      if (ib == u) v = ia;
-      if (v < 0) continue;
-      const auto& pu = nodes_[static_cast<size_t>(u)].map_pose;
-      const auto& pv = nodes_[static_cast<size_t>(v)].map_pose;
-      const double d = dist[static_cast<size_t>(u)] + std::hypot(pu.x_m - pv.x_m, pu.y_m - pv.y_m);
-      if (d < dist[static_cast<size_t>(v)]) {
-        dist[static_cast<size_t>(v)] = d;
-        prev[static_cast<size_t>(v)] = u;
-      }
-    }
-  }
-  if (!std::isfinite(dist[static_cast<size_t>(g)])) return r;
-  std::vector<int> path;
-  for (int v = g; v >= 0; v = prev[static_cast<size_t>(v)]) path.push_back(v);
-  std::reverse(path.begin(), path.end());
-  if (path.size() - 1 > static_cast<size_t>(sm::kMaxRouteLegs)) return r;
-  r.found = true;
-  r.start_node = from;
-  r.start_pose = nodes_[static_cast<size_t>(s)].map_pose;
-  r.start_has_heading = false;
-  for (size_t k = 1; k < path.size(); ++k) {
-    sm::RouteLeg& leg = r.legs[r.num_legs++];
-    const TaughtNode& tn = nodes_[static_cast<size_t>(path[k])];
-    leg.to_node = tn.id;
-    leg.target = tn.map_pose;
-    leg.has_target_heading = (k + 1 == path.size());
-  }
-  return r;
+  return services::PlanRoute(request_id, from, to, Views(nodes_), edges_);
 }
 
 void RoamMission::StoreNode(const sm::Effect& e) {
@@ -292,30 +186,18 @@ void RoamMission::StoreNode(const sm::Effect& e) {
   cv::Mat pano;
   auto features = robot_->CaptureFeatures(&pano);
   if (features.ok()) {
-    storage::NodeRecord rec;
-    rec.pose = {e.pose.x_m, e.pose.y_m, e.pose.theta_rad};
-    rec.features = *features;
-    rec.capture.lighting = robot_->light();
-    rec.capture.mean_intensity = cv::mean(pano)[0];
-    std::vector<storage::EdgeRecord> edges;
-    if (e.node != sm::kNoNode) {
-      storage::EdgeRecord er;
-      er.from_node = e.node;
-      er.to_node = storage::kNewNodeId;
-      edges.push_back(er);
-    }
-    auto id = store_->AddNode(rec, edges);
+    const auto id =
+        services::StoreNode(*store_, e, {*features, robot_->light(), cv::mean(pano)[0]});
+    reply = services::NodeStoredCommand(e.request_id, id);
     if (id.ok()) {
       TaughtNode tn;
-      tn.id = static_cast<uint32_t>(*id);
+      tn.id = *id;
       tn.name = "node-" + std::to_string(*id);
       tn.map_pose = e.pose;
       tn.true_pose = robot_->true_pose();
       tn.features = std::move(*features);
       nodes_.push_back(std::move(tn));
       if (e.node != sm::kNoNode) edges_.push_back({e.node, nodes_.back().id});
-      reply.node = nodes_.back().id;
-      reply.ok = true;
       score_pending_ = static_cast<int>(nodes_.size() - 1);
       score_from_ = {robot_->odometry().x_m, robot_->odometry().y_m, 0};
       if (log) {
@@ -555,30 +437,24 @@ Status RoamMission::RestartDaemon() {
   auto store = storage::MapStore::Open(db_path_);
   if (!store.ok()) return store.status();
   store_.emplace(std::move(*store));
-  auto list = store_->ListNodes();
-  if (!list.ok()) return list.status();
+  auto graph = services::LoadGraph(*store_);
+  if (!graph.ok()) return graph.status();
   std::vector<TaughtNode> reloaded;
-  for (const storage::NodeSummary& ns : *list) {
+  for (services::LoadedNode& ln : graph->nodes) {
     TaughtNode tn;
-    tn.id = static_cast<uint32_t>(ns.id);
-    tn.name = ns.name;
-    tn.map_pose = {ns.pose.x_m, ns.pose.y_m, ns.pose.theta_rad};
-    tn.score = ns.score;
+    tn.id = ln.id;
+    tn.name = ln.name;
+    tn.map_pose = ln.map_pose;
+    tn.score = ln.score;
     if (const TaughtNode* old = node(tn.id)) {
       tn.true_pose = old->true_pose;  // ground truth is the simulator's, not the map file's
       tn.scored = old->scored;
       tn.score_ok = old->score_ok;
     }
-    auto f = store_->GetFeatures(ns.id);
-    if (!f.ok()) return f.status();
-    tn.features = std::move(*f);
+    tn.features = std::move(ln.features);
     reloaded.push_back(std::move(tn));
   }
-  auto edges = store_->ListEdges();
-  if (!edges.ok()) return edges.status();
-  edges_.clear();
-  for (const storage::EdgeRecord& e : *edges)
-    edges_.push_back({static_cast<uint32_t>(e.from_node), static_cast<uint32_t>(e.to_node)});
+  edges_ = graph->edges;
   nodes_ = std::move(reloaded);
   RunFor(0.5);
   return Status::Ok();

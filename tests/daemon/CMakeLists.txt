@@ -9,3 +9,10 @@ omninav_add_test(test_omninavd LABELS unit SOURCES omninavd_test.cpp
 target_compile_definitions(test_omninavd PRIVATE OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   OMNINAV_TEST_BUILD_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(test_omninavd omninavd omninav)
+# services (daemon/services): observation, localization, planning, node storage.
+foreach(svc observation localize route_planner node_storage)
+  omninav_add_test(test_services_${svc} LABELS unit SOURCES services_${svc}_test.cpp
+    LIBS omninav_services omninav_sim_world)
+  target_compile_definitions(test_services_${svc} PRIVATE
+    OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

@@ -1,0 +1,74 @@
+#include "daemon/services/node_storage.h"
+
+#include <utility>
+
+namespace omninav::services {
+
+Result<uint32_t> StoreNode(storage::MapStore& store, const sm::Effect& e,
+                           const NodeCapture& capture) {
+  storage::NodeRecord rec;
+  rec.pose = {e.pose.x_m, e.pose.y_m, e.pose.theta_rad};
+  rec.features = capture.features;
+  rec.capture.lighting = capture.lighting;
+  rec.capture.mean_intensity = capture.mean_intensity;
+  std::vector<storage::EdgeRecord> edges;
+  if (e.node != sm::kNoNode) {
+    storage::EdgeRecord er;
+    er.from_node = e.node;
+    er.to_node = storage::kNewNodeId;
+    edges.push_back(er);
+  }
+  auto id = store.AddNode(rec, edges);
+  if (!id.ok()) return id.status();
+  return static_cast<uint32_t>(*id);
+}
+
+sm::Command NodeStoredCommand(uint32_t request_id, const Result<uint32_t>& stored) {
+  sm::Command reply;
+  reply.kind = sm::CommandKind::kNodeStored;
+  reply.request_id = request_id;
+  if (stored.ok()) {
+    reply.node = *stored;
+    reply.ok = true;
+  }
+  return reply;
+}
+
+ScoredNode ScoreNode(storage::MapStore& store, uint32_t id, const Observation& o) {
+  ScoredNode s;
+  s.score = ScoreWaypoint(o.bearings);
+  s.write = store.UpdateNodeScore(
+      id, s.score.entropy, std::vector<float>(s.score.histogram.begin(), s.score.histogram.end()));
+  return s;
+}
+
+Result<LoadedGraph> LoadGraph(storage::MapStore& store) {
+  LoadedGraph g;
+  auto list = store.ListNodes();
+  if (!list.ok()) return list.status();
+  for (const storage::NodeSummary& ns : *list) {
+    LoadedNode n;
+    n.id = static_cast<uint32_t>(ns.id);
+    n.name = ns.name;
+    n.map_pose = {ns.pose.x_m, ns.pose.y_m, ns.pose.theta_rad};
+    n.score = ns.score;
+    auto f = store.GetFeatures(ns.id);
+    if (!f.ok()) return f.status();
+    n.features = std::move(*f);
+    g.nodes.push_back(std::move(n));
+  }
+  auto edges = store.ListEdges();
+  if (!edges.ok()) return edges.status();
+  for (const storage::EdgeRecord& e : *edges)
+    g.edges.push_back({static_cast<uint32_t>(e.from_node), static_cast<uint32_t>(e.to_node)});
+  return g;
+}
+
+std::vector<NodeView> ViewsOf(const std::vector<LoadedNode>& nodes) {
+  std::vector<NodeView> v;
+  v.reserve(nodes.size());
+  for (const LoadedNode& n : nodes) v.push_back({n.id, n.map_pose, &n.features});
+  return v;
+}
+
+}  // namespace omninav::services

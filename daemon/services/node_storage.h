@@ -1,0 +1,63 @@
+// Node storage: what the storage thread does with the map file (storage/MapStore) for the state
+// machine — store a node for Effect::kStoreNode (with the edge from the node it connects to, in
+// one transaction), record a node's waypoint score (Eq. 3) from its validation view, and load the
+// taught graph back (start-up, restart after kill -9).
+//
+// Thread-safety: the thread that owns the MapStore (omninavd's storage thread; the roam bench's
+// single thread).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "daemon/services/node_view.h"
+#include "daemon/services/observation.h"
+#include "drivers/base/status.h"
+#include "nav/homing/waypoint_score.h"
+#include "nav/statemachine/effects.h"
+#include "storage/map_store.h"
+
+namespace omninav::services {
+
+struct NodeCapture {
+  FeatureSet features;
+  std::string lighting;       // the simulator's light name, or "" when unknown
+  double mean_intensity = 0;  // mean grey level of the panorama
+};
+
+// Stores a node at e.pose (map frame) with `capture`'s features, connected to e.node when it is a
+// node (kNoNode: the first node of a graph). Returns the new id once committed.
+Result<uint32_t> StoreNode(storage::MapStore& store, const sm::Effect& e,
+                           const NodeCapture& capture);
+
+// The answer to the store request: the state machine's kNodeStored command.
+sm::Command NodeStoredCommand(uint32_t request_id, const Result<uint32_t>& stored);
+
+// Eq. 3 over the bearings of `o` (the node matched from a view a little further on); writes the
+// score and histogram to the node. The returned score is valid even when the write failed (the
+// status says so in `write`).
+struct ScoredNode {
+  WaypointScore score;
+  Status write;
+};
+ScoredNode ScoreNode(storage::MapStore& store, uint32_t id, const Observation& o);
+
+// A taught node as loaded from the map file.
+struct LoadedNode {
+  uint32_t id = 0;
+  std::string name;
+  sm::Pose2 map_pose;
+  double score = 0;
+  FeatureSet features;
+};
+struct LoadedGraph {
+  std::vector<LoadedNode> nodes;
+  std::vector<EdgeView> edges;
+};
+Result<LoadedGraph> LoadGraph(storage::MapStore& store);
+
+// Views over loaded nodes (pointing into `nodes`).
+std::vector<NodeView> ViewsOf(const std::vector<LoadedNode>& nodes);
+
+}  // namespace omninav::services

@@ -1,0 +1,66 @@
+#include "daemon/services/route_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace omninav::services {
+
+sm::Route PlanRoute(uint32_t request_id, uint32_t from, uint32_t to,
+                    std::span<const NodeView> nodes, std::span<const EdgeView> edges) {
+  sm::Route r;
+  r.request_id = request_id;
+  const size_t n = nodes.size();
+  auto index = [&](uint32_t id) -> int {
+    for (size_t i = 0; i < n; ++i)
+      if (nodes[i].id == id) return static_cast<int>(i);
+    return -1;
+  };
+  const int s = index(from), g = index(to);
+  if (s < 0 || g < 0) return r;
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<int> prev(n, -1);
+  std::vector<bool> done(n, false);
+  dist[static_cast<size_t>(s)] = 0;
+  for (size_t it = 0; it < n; ++it) {
+    int u = -1;
+    for (size_t i = 0; i < n; ++i)
+      if (!done[i] && (u < 0 || dist[i] < dist[static_cast<size_t>(u)])) u = static_cast<int>(i);
+    if (u < 0 || !std::isfinite(dist[static_cast<size_t>(u)])) break;
+    done[static_cast<size_t>(u)] = true;
+    for (const auto& [a, b] : edges) {
+      const int ia = index(a), ib = index(b);
+      int v = -1;
+      if (ia == u) v = ib;
+      if (ib == u) v = ia;
+      if (v < 0) continue;
+      const auto& pu = nodes[static_cast<size_t>(u)].map_pose;
+      const auto& pv = nodes[static_cast<size_t>(v)].map_pose;
+      const double d = dist[static_cast<size_t>(u)] + std::hypot(pu.x_m - pv.x_m, pu.y_m - pv.y_m);
+      if (d < dist[static_cast<size_t>(v)]) {
+        dist[static_cast<size_t>(v)] = d;
+        prev[static_cast<size_t>(v)] = u;
+      }
+    }
+  }
+  if (!std::isfinite(dist[static_cast<size_t>(g)])) return r;
+  std::vector<int> path;
+  for (int v = g; v >= 0; v = prev[static_cast<size_t>(v)]) path.push_back(v);
+  std::reverse(path.begin(), path.end());
+  if (path.size() - 1 > static_cast<size_t>(sm::kMaxRouteLegs)) return r;
+  r.found = true;
+  r.start_node = from;
+  r.start_pose = nodes[static_cast<size_t>(s)].map_pose;
+  r.start_has_heading = false;
+  for (size_t k = 1; k < path.size(); ++k) {
+    sm::RouteLeg& leg = r.legs[r.num_legs++];
+    const NodeView& tn = nodes[static_cast<size_t>(path[k])];
+    leg.to_node = tn.id;
+    leg.target = tn.map_pose;
+    leg.has_target_heading = (k + 1 == path.size());
+  }
+  return r;
+}
+
+}  // namespace omninav::services

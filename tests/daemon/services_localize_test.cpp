@@ -1,0 +1,46 @@
+#include "daemon/services/localize.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "tests/daemon/services_fixture.h"
+
+namespace omninav::services {
+namespace {
+
+TEST(ServicesLocalize, PicksTheNodeThePanoramaWasTakenAt) {
+  testing::Views views;
+  const FeatureSet a = views.At(1.0, 1.0, 0.0), b = views.At(4.2, 2.0, 1.5),
+                   c = views.At(8.0, 1.0, 3.0);
+  const std::vector<NodeView> nodes = {
+      {11, {1.0, 1.0, 0.0}, &a}, {12, {4.2, 2.0, 1.5}, &b}, {13, {8.0, 1.0, 3.0}, &c}};
+  const sm::LocalizationInput li = LocalizeView(5, views.At(4.25, 2.0, 0.5), nodes);
+  EXPECT_EQ(li.request_id, 5u);
+  ASSERT_TRUE(li.accepted) << "ratio " << li.ratio;
+  EXPECT_EQ(li.node, 12u);
+  EXPECT_DOUBLE_EQ(li.node_pose.x_m, 4.2);
+  EXPECT_LE(li.ratio, 0.7f);
+  ASSERT_GE(li.num_candidates, 1);
+  EXPECT_EQ(li.candidates[0], 12u);
+  // Heading 0.5 rad, node stored at 1.5 rad: current minus stored is about -1 rad.
+  EXPECT_TRUE(li.rotation_valid);
+  EXPECT_NEAR(li.rotation_rad, -1.0, 0.15);
+}
+
+TEST(ServicesLocalize, NoNodesOrTwinsAreNotAccepted) {
+  testing::Views views;
+  const FeatureSet cur = views.At(4.2, 2.0, 0.0);
+  const sm::LocalizationInput none = LocalizeView(1, cur, {});
+  EXPECT_FALSE(none.accepted);
+  EXPECT_EQ(none.node, sm::kNoNode);
+  // Two nodes with the same view: ambiguous (ratio 1), both listed.
+  const std::vector<NodeView> twins = {{1, {0, 0, 0}, &cur}, {2, {0, 0, 0}, &cur}};
+  const sm::LocalizationInput amb = LocalizeView(2, cur, twins);
+  EXPECT_FALSE(amb.accepted);
+  EXPECT_NEAR(amb.ratio, 1.0f, 1e-6);
+  EXPECT_EQ(amb.num_candidates, 2);
+}
+
+}  // namespace
+}  // namespace omninav::services

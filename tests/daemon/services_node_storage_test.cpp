@@ -1,0 +1,93 @@
+#include "daemon/services/node_storage.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "tests/daemon/services_fixture.h"
+
+namespace omninav::services {
+namespace {
+
+class ServicesNodeStorage : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = (std::filesystem::temp_directory_path() /
+             ("omninav-services-" + std::to_string(::getpid()) + ".db"))
+                .string();
+    storage::MapStoreOptions o;
+    o.create_if_missing = true;
+    auto s = storage::MapStore::Open(path_, o);
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    store_.emplace(std::move(*s));
+  }
+  void TearDown() override {
+    store_.reset();
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
+  }
+  std::string path_;
+  std::optional<storage::MapStore> store_;
+};
+
+TEST_F(ServicesNodeStorage, StoresConnectsScoresAndLoadsBack) {
+  testing::Views views;
+  sm::Effect first;
+  first.kind = sm::EffectKind::kStoreNode;
+  first.request_id = 3;
+  first.pose = {1.0, 1.0, 0.0};
+  first.node = sm::kNoNode;
+  const FeatureSet fa = views.At(1.0, 1.0, 0.0);
+  const Result<uint32_t> a = StoreNode(*store_, first, {fa, "day", 120.0});
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  const sm::Command ca = NodeStoredCommand(3, a);
+  EXPECT_EQ(ca.kind, sm::CommandKind::kNodeStored);
+  EXPECT_TRUE(ca.ok);
+  EXPECT_EQ(ca.node, *a);
+  EXPECT_EQ(ca.request_id, 3u);
+
+  sm::Effect second = first;
+  second.request_id = 4;
+  second.pose = {3.8, 0.8, 0.1};
+  second.node = *a;
+  const Result<uint32_t> b = StoreNode(*store_, second, {views.At(3.8, 0.8, 0.1), "night", 60.0});
+  ASSERT_TRUE(b.ok());
+
+  const ScoredNode s = ScoreNode(*store_, *b, Observe(views.At(3.5, 0.8, 0.1), fa));
+  EXPECT_TRUE(s.write.ok()) << s.write.ToString();
+
+  auto g = LoadGraph(*store_);
+  ASSERT_TRUE(g.ok()) << g.status().ToString();
+  ASSERT_EQ(g->nodes.size(), 2u);
+  EXPECT_EQ(g->nodes[0].id, *a);
+  EXPECT_EQ(g->nodes[0].features.size(), fa.size());
+  EXPECT_DOUBLE_EQ(g->nodes[1].map_pose.x_m, 3.8);
+  EXPECT_DOUBLE_EQ(g->nodes[1].score, s.score.entropy);
+  ASSERT_EQ(g->edges.size(), 1u);
+  EXPECT_EQ(g->edges[0], (EdgeView{*a, *b}));
+  const auto views_of = ViewsOf(g->nodes);
+  ASSERT_EQ(views_of.size(), 2u);
+  EXPECT_EQ(views_of[1].features, &g->nodes[1].features);
+}
+
+TEST_F(ServicesNodeStorage, AFailedStoreAnswersNotOkAndLosesNothing) {
+  storage::MapStoreOptions ro;
+  ro.read_only = true;
+  auto readonly = storage::MapStore::Open(path_, ro);
+  ASSERT_TRUE(readonly.ok()) << readonly.status().ToString();
+  sm::Effect e;
+  e.kind = sm::EffectKind::kStoreNode;
+  e.node = sm::kNoNode;
+  const Result<uint32_t> r = StoreNode(*readonly, e, {});
+  EXPECT_FALSE(r.ok());
+  const sm::Command c = NodeStoredCommand(8, r);
+  EXPECT_EQ(c.kind, sm::CommandKind::kNodeStored);
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.request_id, 8u);
+  auto n = store_->CountNodes();
+  ASSERT_TRUE(n.ok());
+  EXPECT_EQ(*n, 0);
+}
+
+}  // namespace
+}  // namespace omninav::services
