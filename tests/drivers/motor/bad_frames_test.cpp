@@ -120,5 +120,46 @@ TEST(BadFrames, RandomFramesNeverProduceAnUncommandedVelocity) {
   EXPECT_NEAR(rig.true_left_radps(), 2.0, 1e-3);
 }
 
+TEST(BadFrames, RandomFramesNeverSendThePanHeadToAnUncommandedTarget) {
+  MotorRig rig(TestHeadOptions());
+  auto rogue = rig.net.connect("rogue");
+  ASSERT_TRUE(rig.bring_up());
+  const PanHeadOptions& h = rig.master.options().head;
+  const int32_t commanded = h.rad_to_counts(0.7);
+  std::mt19937 rng(4321);
+  const uint32_t functions[] = {0x080, 0x180, 0x280, 0x580, 0x700};
+  size_t checked = 0;
+  for (int tick = 0; tick < 3000; ++tick) {
+    for (int k = 0; k < 3; ++k) {
+      can_frame f{};
+      f.can_id =
+          functions[rng() % 5] + 1 + rng() % 4;  // nodes 1..4: the wheels, the head, a stranger
+      f.len = static_cast<uint8_t>(rng() % 9);
+      for (auto& b : f.data) b = static_cast<uint8_t>(rng());
+      // As above: no frames a real node could send about its own state.
+      const uint32_t fn = f.can_id & 0x780, node = f.can_id & 0x7F;
+      if ((fn == 0x180 || fn == 0x700) && node <= 3) continue;
+      if (fn == 0x280 && node <= 3 && f.len == 8) continue;
+      ASSERT_EQ(rogue->send(f), 0);
+    }
+    const size_t from = rig.trace.size();
+    rig.loop.run_for(milliseconds(1), [&](Timestamp now) {
+      rig.master.set_wheel_velocities(0, 0, now);
+      rig.master.set_pan_target(0.7, now);
+    });
+    for (size_t i = from; i < rig.trace.size(); ++i) {
+      const auto& e = rig.trace[i];
+      if (e.id() == cob::kRpdo1 + 3 && e.frame.len == 6) {
+        const int32_t target = GetI32(e.frame.data + 2);
+        EXPECT_TRUE(target == 0 || target == commanded) << target;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 250u);
+  EXPECT_EQ(rig.master.state().phase, MasterPhase::kRunning);
+  EXPECT_NEAR(h.counts_to_rad(rig.head->plant().counter_position()), 0.7, h.counts_to_rad(1));
+}
+
 }  // namespace
 }  // namespace omninav::motor::testing
