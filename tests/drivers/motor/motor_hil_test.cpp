@@ -122,6 +122,9 @@ struct HilMaster {
     o.head.command_timeout = milliseconds(1000);
     o.head.feedback_timeout = milliseconds(500);
     o.head.setpoint_ack_timeout = milliseconds(500);
+    // A slow profile (0x6081), so that the stale-command halt, stretched to 1 s above, still
+    // comes in the middle of the 2.1 rad move below (at 3 rad/s the move would be over first).
+    o.head.max_speed_radps = 0.6;
     return o;
   }
   // Runs the CAN thread's loop for `d` of real time, commanding (l, r).
@@ -214,7 +217,9 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   const std::string st2 = std::string(tmpl) + "/simdrive-2.json";
   ::unlink(st1.c_str());
   ::unlink(st2.c_str());
-  Child candump({"candump", "-L", std::string(kIface) + ",0:0,#FFFFFFFF"}, log);
+  // A 4 MiB receive buffer: in the emulated VM candump can be starved for hundreds of ms, and a
+  // frame it drops (the heartbeat-loss EMCY, say) would fail the trace checks for nothing.
+  Child candump({"candump", "-L", "-r", "4194304", std::string(kIface) + ",0:0,#FFFFFFFF"}, log);
   ASSERT_TRUE(candump.ok()) << "candump (can-utils) not found";
   const std::string simdrive = BuildDir() + "/bin/omninav-simdrive";
   Child d1({simdrive, "--bus", kIface, "--node", "1", "--status-file", st1, "--report-ms", "20"});
@@ -381,7 +386,9 @@ TEST(MotorHil, PanHeadInProfilePositionModeOnVcan0) {
   const std::string st[3] = {std::string(tmpl) + "/simdrive-1.json",
                              std::string(tmpl) + "/simdrive-2.json",
                              std::string(tmpl) + "/simdrive-3.json"};
-  Child candump({"candump", "-L", std::string(kIface) + ",0:0,#FFFFFFFF"}, log);
+  // A 4 MiB receive buffer: in the emulated VM candump can be starved for hundreds of ms, and a
+  // frame it drops (the heartbeat-loss EMCY, say) would fail the trace checks for nothing.
+  Child candump({"candump", "-L", "-r", "4194304", std::string(kIface) + ",0:0,#FFFFFFFF"}, log);
   ASSERT_TRUE(candump.ok()) << "candump (can-utils) not found";
   const std::string simdrive = BuildDir() + "/bin/omninav-simdrive";
   Child d1({simdrive, "--bus", kIface, "--node", "1", "--status-file", st[0]});
@@ -419,7 +426,7 @@ TEST(MotorHil, PanHeadInProfilePositionModeOnVcan0) {
     const double reached_ms = ToMillis(m.clock.now() - t0);
     std::printf(
         "pan head on %s: 0.8 rad set-point acknowledged after %.1f ms, reached after %.1f "
-        "ms (profile: ~520 ms of motion)\n",
+        "ms (profile at 0.6 rad/s: ~1.4 s of motion)\n",
         kIface, ack_ms, reached_ms);
     m.run_for(milliseconds(200), 0, 0);  // the status file catches up
     EXPECT_NEAR(StatusNumber(st[2], "counter_position_counts"), h.rad_to_counts(0.8), 1.0);
