@@ -344,6 +344,9 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   r.Real("k_alpha", &c.k_alpha, -100.0, 0.0);
   r.Real("gain_alpha", &c.gain_alpha, 0.0, 100.0, true);
   r.Real("min_waypoint_score", &c.min_waypoint_score, 0.0, 100.0);
+  r.Real("homing_speed_gain", &c.homing_speed_gain, 0.0, 10.0, true);
+  r.Real("homing_max_speed_mps", &c.homing_max_speed_mps, 0.0, 5.0, true);
+  r.Real("final_heading_tolerance_rad", &c.final_heading_tolerance_rad, 0.0, 3.2, true);
   r.Finish();
   if (c.homing_error_exit < c.homing_error_enter)
     errors->push_back("[nav] homing_error_exit must be >= homing_error_enter (hysteresis)");

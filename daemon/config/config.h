@@ -112,6 +112,9 @@ struct NavConfig {
   double k_alpha = -2.0;            // Eq. 4: v = exp(k_alpha * alpha^2) |v|, k_alpha < 0
   double gain_alpha = 1.2;          // Eq. 4: omega = K_alpha * alpha
   double min_waypoint_score = 0.5;  // entropy score below which a node is a poor waypoint
+  double homing_speed_gain = 0.5;   // homing vector norm -> m/s in pose stabilization
+  double homing_max_speed_mps = 0.2;
+  double final_heading_tolerance_rad = 0.03;  // at the goal: aligned to its stored heading
 };
 
 struct SimConfig {

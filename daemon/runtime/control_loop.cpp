@@ -17,13 +17,14 @@ double WrapAngle(double a) {
 }  // namespace
 
 ControlLoop::ControlLoop(Clock& clock, Options options, Hooks hooks, CommandQueue& commands,
-                         ReplyQueue& replies, MotionBackend* motion)
+                         ReplyQueue& replies, MotionBackend* motion, Perception* perception)
     : clock_(clock),
       options_(options),
       hooks_(std::move(hooks)),
       commands_(commands),
       replies_(replies),
       motion_(motion),
+      perception_(perception),
       lateness_(std::max<size_t>(options.timing_samples, 1)),
       period_(std::max<size_t>(options.timing_samples, 1)) {
   CopyText(state_.state, "READY");
@@ -31,6 +32,7 @@ ControlLoop::ControlLoop(Clock& clock, Options options, Hooks hooks, CommandQueu
   state_.goal_node = -1;
   state_.matches = -1;
   state_.score = -1;
+  state_.scored_node = -1;
 }
 
 void ControlLoop::Run() {
@@ -180,20 +182,95 @@ sm::Command ControlLoop::NextCommand(ControlCommand* taken) {
   return c;
 }
 
+void ControlLoop::ReadPerception(sm::Inputs& in) {
+  if (!perception_) return;
+  Perception& p = *perception_;
+  if (auto v = p.visual.read()) in.visual = *v;
+  if (auto o = p.obstacles.read()) in.obstacles = *o;
+  if (auto l = p.localization.read();
+      l && l->request_id != 0 && l->request_id == sm_.pending_localize_request)
+    in.localization = *l;
+  if (auto vs = p.vision_status.read()) {
+    state_.matches = vs->matches;
+    if (vs->scored_node != sm::kNoNode) {
+      state_.score = vs->score;
+      state_.scored_node = vs->scored_node;
+      state_.score_ok = vs->score_ok;
+    }
+  }
+}
+
+void ControlLoop::Dispatch(const sm::Effect& e) {
+  if (!perception_) {
+    // Without the perception threads the answer is an honest failure: the state machine leaves
+    // the waiting state through its timeouts and the client hears why.
+    static LogCounter unwired;
+    if (unwired.first())
+      OMNI_WARN(kLog, "no vision/storage threads: map storage, localization and planning fail");
+    return;
+  }
+  Perception& p = *perception_;
+  bool queued = true;
+  switch (e.kind) {
+    case sm::EffectKind::kStoreNode:
+    case sm::EffectKind::kLocalize:
+      queued = p.to_vision.try_enqueue(e);  // answered with the next camera frame
+      break;
+    case sm::EffectKind::kPlanRoute:
+      p.Started();
+      queued = p.to_storage.try_enqueue(e);
+      if (!queued) p.Finished();
+      p.storage_wake.Notify();
+      break;
+    case sm::EffectKind::kLogEvent:
+      break;
+  }
+  if (!queued) {
+    static LogCounter full;
+    if (full.first()) OMNI_ERR(kLog, "a perception queue is full; the request times out");
+  }
+}
+
+void ControlLoop::AnswerDeferred(const sm::Command& a) {
+  if (a.kind != sm::CommandKind::kNodeStored) return;
+  for (Deferred& d : deferred_) {
+    if (d.request_id == 0 || d.request_id != a.request_id) continue;
+    char msg[96];
+    if (a.ok) {
+      std::snprintf(msg, sizeof(msg), "node %u stored", a.node);
+      Reply(d.token, true, ErrorCode::kInternal, msg, a.node);
+    } else {
+      Reply(d.token, false, ErrorCode::kUnavailable,
+            "the node could not be stored (see omninavd's log: camera or map file)");
+    }
+    d = Deferred{};
+  }
+}
+
 void ControlLoop::Step(Timestamp now) {
   sm::Inputs in{};
   if (motion_) {
     in.odom = motion_->odometry();
     in.motor = motion_->motor();
   }
+  ReadPerception(in);
   ControlCommand taken;
-  in.command = NextCommand(&taken);
+  taken.token = 0;
+  sm::Command answer;
+  if (perception_ && perception_->answers.try_dequeue(answer)) {
+    in.command = answer;
+    AnswerDeferred(answer);
+  } else {
+    in.command = NextCommand(&taken);
+  }
   const sm::StepOutput out = sm::Step(sm_, in, now, options_.params);
   sm_ = out.state;
+  pan_rad_ = out.pan_target_rad;
   if (motion_) motion_->Command(out.wheels.v_mps, out.wheels.w_radps, now);
   state_.v_mps = out.wheels.v_mps;
   state_.w_radps = out.wheels.w_radps;
   if (in.odom.valid) last_odom_ = in.odom;
+  for (const sm::Effect& e : out.effects) Dispatch(e);
   HandleEffects(out, taken.token ? &taken : nullptr, now);
 }
 
@@ -202,6 +279,7 @@ void ControlLoop::HandleEffects(const sm::StepOutput& out, const ControlCommand*
   (void)now;
   bool rejected = false;
   sm::Reason reject_reason = sm::Reason::kNone;
+  uint32_t store_request = 0;
   for (const sm::Effect& e : out.effects) {
     switch (e.event) {
       case sm::Event::kCommandRejected:
@@ -214,6 +292,15 @@ void ControlLoop::HandleEffects(const sm::StepOutput& out, const ControlCommand*
         CopyText(state_.goal_outcome, "reached");
         break;
       case sm::Event::kHomingFailed:
+        OMNI_NOTICE(kLog, "homing to node %u failed: relocalize and replan", e.node);
+        break;
+      case sm::Event::kNodeStoreFailed:
+        // The store timed out or failed: whoever waits for it hears so.
+        for (Deferred& d : deferred_) {
+          if (d.request_id == 0 || d.request_id == sm_.pending_store_request) continue;
+          Reply(d.token, false, ErrorCode::kUnavailable, "the node could not be stored in time");
+          d = Deferred{};
+        }
         break;
       case sm::Event::kModeChanged:
         OMNI_INFO(kLog, "mode %s%s%s (%s)", sm::ModeName(e.mode),
@@ -226,15 +313,7 @@ void ControlLoop::HandleEffects(const sm::StepOutput& out, const ControlCommand*
       default:
         break;
     }
-    if (e.kind == sm::EffectKind::kStoreNode || e.kind == sm::EffectKind::kLocalize ||
-        e.kind == sm::EffectKind::kPlanRoute) {
-      // Storage, localization and planning are not wired into this daemon yet: the answer is
-      // an honest failure, so the state machine leaves the waiting state through its timeouts
-      // and the client hears why.
-      static LogCounter unwired;
-      if (unwired.first())
-        OMNI_WARN(kLog, "map storage / localization / planning are not wired in yet");
-    }
+    if (e.kind == sm::EffectKind::kStoreNode) store_request = e.request_id;
   }
   if (!taken) return;
   if (rejected) {
@@ -245,6 +324,14 @@ void ControlLoop::HandleEffects(const sm::StepOutput& out, const ControlCommand*
                   sm::ReasonName(reject_reason));
     Reply(taken->token, false, ErrorCode::kNotAllowed, msg);
     return;
+  }
+  if (store_request != 0) {
+    // map_start / node_add: the reply waits for the storage thread's answer (the node's id).
+    for (Deferred& d : deferred_) {
+      if (d.request_id != 0) continue;
+      d = Deferred{store_request, taken->token};
+      return;
+    }
   }
   if (taken->command == Command::kGoto) {
     ++state_.goal_seq;
@@ -303,6 +390,17 @@ void ControlLoop::Publish(Timestamp now) {
   state_.cycle = cycle;
   state_.stamp = now;
   snapshot_.write(state_);
+  if (perception_) {
+    ControlView v{};
+    v.stamp = now;
+    v.cycle = cycle;
+    v.vision_target_node = sm_.vision_target_node;
+    v.mapping = sm_.mode == sm::Mode::kMapping;
+    v.odom = last_odom_.pose;
+    v.odom_valid = last_odom_.valid;
+    v.pan_rad = pan_rad_;
+    perception_->view.write(v);
+  }
   cycles_.store(cycle, std::memory_order_release);
 }
 

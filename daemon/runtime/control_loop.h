@@ -30,6 +30,7 @@
 
 #include "daemon/runtime/mailboxes.h"
 #include "daemon/runtime/motion.h"
+#include "daemon/runtime/perception.h"
 #include "drivers/base/clock.h"
 #include "drivers/base/latest.h"
 #include "nav/statemachine/params.h"
@@ -71,9 +72,11 @@ class ControlLoop {
     std::function<void(Timestamp)> before_step;
   };
 
-  // `motion` (may be null: no drives, the wheels are held) must outlive the loop.
+  // `motion` (may be null: no drives, the wheels are held) and `perception` (may be null: no
+  // vision, stereo or storage threads; their requests time out in the state machine) must
+  // outlive the loop.
   ControlLoop(Clock& clock, Options options, Hooks hooks, CommandQueue& commands,
-              ReplyQueue& replies, MotionBackend* motion);
+              ReplyQueue& replies, MotionBackend* motion, Perception* perception = nullptr);
 
   // Runs until RequestStop(). Publishes a zero wheel command on the way out.
   void Run();
@@ -92,6 +95,11 @@ class ControlLoop {
  private:
   // Turns the next queued user command into the state machine's Command (one per cycle).
   sm::Command NextCommand(ControlCommand* taken);
+  // The perception threads' newest results into the step's inputs; a storage/planner answer
+  // (kNodeStored, kRoute) first, else the next user command.
+  void ReadPerception(sm::Inputs& in);
+  void Dispatch(const sm::Effect& e);
+  void AnswerDeferred(const sm::Command& answer);
   void Reply(uint64_t token, bool ok, protocol::ErrorCode code, const char* message,
              int64_t node = -1);
   void Step(Timestamp now);
@@ -110,6 +118,8 @@ class ControlLoop {
 
   // Control-thread state.
   MotionBackend* motion_;
+  Perception* perception_;
+  double pan_rad_ = 0;
   sm::State sm_{};
   sm::OdometryInput last_odom_{};
   StateSnapshot state_{};

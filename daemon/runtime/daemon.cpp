@@ -17,6 +17,10 @@
 
 #include "daemon/runtime/sim_robot.h"
 #include "drivers/base/log.h"
+#include "nav/map/map_export.h"
+#include "nav/map/topo_map.h"
+
+#include <opencv2/imgcodecs.hpp>
 
 namespace omninav {
 namespace {
@@ -36,6 +40,7 @@ json SnapshotJson(const StateSnapshot& s, bool simulation, const char* realtime,
   j["goal"] = {{"node", s.goal_node}, {"outcome", s.goal_outcome}, {"seq", s.goal_seq}};
   j["matches"] = s.matches;
   j["score"] = s.score;
+  if (s.scored_node >= 0) j["score_node"] = {{"node", s.scored_node}, {"good", s.score_ok}};
   j["progress"] = s.progress;
   j["route_edges_left"] = s.route_edges_left;
   j["reason"] = s.fault;
@@ -73,6 +78,9 @@ sm::Params ParamsFromConfig(const Config& c) {
   p.homing_done_exit_error = n.homing_error_exit;
   p.homing_min_matches = n.homing_min_matches;
   p.homing_fail_timeout_s = n.homing_fail_s;
+  p.homing_speed_gain = n.homing_speed_gain;
+  p.homing_max_speed_mps = n.homing_max_speed_mps;
+  p.final_heading_tolerance_rad = n.final_heading_tolerance_rad;
   p.camera_timeout_s =
       std::max(p.camera_timeout_s, 2.0 * static_cast<double>(c.camera.stale_timeout_ms) / 1000.0);
   return p;
@@ -107,21 +115,31 @@ class Daemon::Handler : public RequestHandler {
       case Command::kEdges:
       case Command::kNodeShow:
       case Command::kMapExport:
-        server.Send(client, protocol::FormatError(r.id, ErrorCode::kUnavailable,
-                                                  "this omninavd has no map store yet"));
+        server.Send(client, MapQuery(r));
         return;
       default:
         break;
     }
-    if (!r.node.name.empty()) {
-      server.Send(client, protocol::FormatError(r.id, ErrorCode::kUnavailable,
-                                                "node names need the map store; use the node id"));
-      return;
+    // Names and poses come from the taught graph before the command is queued.
+    const std::shared_ptr<const CatalogSnapshot> snap = d_.catalog_.Get();
+    const services::LoadedNode* node = nullptr;
+    if (r.node.valid()) {
+      node = Resolve(*snap, r.node);
+      if (!node) {
+        server.Send(client, protocol::FormatError(r.id, ErrorCode::kNotFound,
+                                                  "no node " + NodeText(r.node) + " in the map"));
+        return;
+      }
     }
     ControlCommand c;
     c.token = next_token_++;
     c.command = r.command;
-    c.node_id = r.node.id;
+    c.node_id = node ? int64_t{node->id} : -1;
+    if (node) {
+      c.node_x_m = node->map_pose.x_m;
+      c.node_y_m = node->map_pose.y_m;
+      c.node_theta_rad = node->map_pose.theta_rad;
+    }
     CopyText(c.name, r.name);
     c.v_mps = r.v_mps;
     c.w_radps = r.w_radps;
@@ -159,6 +177,70 @@ class Daemon::Handler : public RequestHandler {
   }
 
  private:
+  static std::string NodeText(const protocol::NodeRef& n) {
+    return n.id >= 0 ? std::to_string(n.id) : "'" + n.name + "'";
+  }
+  static const services::LoadedNode* Resolve(const CatalogSnapshot& snap,
+                                             const protocol::NodeRef& ref) {
+    for (const auto& n : snap.graph.nodes)
+      if ((ref.id >= 0 && n.id == ref.id) || (ref.id < 0 && n.name == ref.name)) return &n;
+    return nullptr;
+  }
+
+  // nodes, edges, node_show, map_export: from the committed graph (the catalog the storage
+  // thread publishes) and, for reports and drawings, a read-only connection to the map file of
+  // this thread's own (SQLite WAL readers never block the storage thread's writes).
+  std::string MapQuery(const protocol::Request& r) {
+    const std::shared_ptr<const CatalogSnapshot> snap = d_.catalog_.Get();
+    if (r.command == Command::kNodes) {
+      json list = json::array();
+      for (const auto& n : snap->graph.nodes)
+        list.push_back({{"id", n.id},
+                        {"name", n.name},
+                        {"x_m", n.map_pose.x_m},
+                        {"y_m", n.map_pose.y_m},
+                        {"theta_rad", n.map_pose.theta_rad},
+                        {"score", n.score},
+                        {"features", n.features.size()}});
+      return protocol::FormatOk(r.id, {{"nodes", list}, {"count", list.size()}});
+    }
+    if (r.command == Command::kEdges) {
+      json list = json::array();
+      for (const auto& [a, b] : snap->graph.edges) list.push_back({{"from", a}, {"to", b}});
+      return protocol::FormatOk(r.id, {{"edges", list}, {"count", list.size()}});
+    }
+    storage::MapStoreOptions ro;
+    ro.read_only = true;
+    auto map = map::TopoMap::Open(d_.db_path_, ro);
+    if (!map.ok())
+      return protocol::FormatError(r.id, ErrorCode::kUnavailable,
+                                   "map " + d_.db_path_ + ": " + map.status().message());
+    if (r.command == Command::kNodeShow) {
+      const services::LoadedNode* n = Resolve(*snap, r.node);
+      if (!n)
+        return protocol::FormatError(r.id, ErrorCode::kNotFound,
+                                     "no node " + NodeText(r.node) + " in the map");
+      auto rep = map::MakeNodeReport(map->store(), map->graph(), n->id);
+      if (!rep.ok())
+        return protocol::FormatError(r.id, ErrorCode::kUnavailable, rep.status().message());
+      json j = json::parse(rep->json, nullptr, false);
+      if (j.is_discarded()) j = json::object();
+      j["text"] = rep->text;
+      return protocol::FormatOk(r.id, j);
+    }
+    if (r.format == protocol::Request::Format::kDot)
+      return protocol::FormatOk(r.id, {{"dot", map::ExportDot(map->graph())}});
+    std::vector<uint8_t> png;
+    const cv::Mat img = map::DrawFloorPlan(map->graph());
+    if (img.empty() || !cv::imencode(".png", img, png))
+      return protocol::FormatError(r.id, ErrorCode::kInternal, "could not draw the map");
+    return protocol::FormatOk(
+        r.id, {{"png_base64", protocol::EncodeBase64(std::string_view(
+                                  reinterpret_cast<const char*>(png.data()), png.size()))},
+               {"width_px", img.cols},
+               {"height_px", img.rows}});
+  }
+
   struct Pending {
     ClientId client;
     json id;
@@ -176,8 +258,10 @@ Daemon::~Daemon() {
   RequestShutdown();
   if (control_) control_->RequestStop();
   if (server_) server_->Stop();
+  if (auto* sim = dynamic_cast<SimClock*>(clock_.get())) sim->shutdown();
   if (control_thread_.joinable()) control_thread_.join();
   if (server_thread_.joinable()) server_thread_.join();
+  StopPerception();
   if (unlink_socket_) ::unlink(socket_path_.c_str());
 }
 
@@ -271,8 +355,12 @@ Status Daemon::Start() {
               "robot mode: the SocketCAN drive thread is not wired in yet; the wheels are "
               "held (motor_status_stale)");
   }
+  if (Status s = StartPerception(); !s.ok()) return s;
+  if (sensors_) {
+    hooks.before_step = [this](Timestamp t) { sensors_->BeforeStep(t, motion_->truth()); };
+  }
   control_ = std::make_unique<ControlLoop>(*clock_, co, std::move(hooks), *commands_, *replies_,
-                                           motion_.get());
+                                           motion_.get(), perception_.get());
 
   handler_ = std::make_unique<Handler>(*this);
   CommandServer::Options so;
@@ -336,6 +424,52 @@ void Daemon::StartControlThread() {
     }
     control_->Run();
   });
+}
+
+Status Daemon::StartPerception() {
+  perception_ = std::make_unique<Perception>();
+  storage_ = std::make_unique<StorageWorker>(*perception_, catalog_);
+  if (Status s = storage_->Open(db_path_); !s.ok()) return s;
+  storage_thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), "omni-storage");
+    storage_->Run();
+  });
+  if (!config_.simulation()) {
+    OMNI_WARN(kLog,
+              "robot mode: the V4L2 omni camera and stereo threads are not wired in yet; node "
+              "add, localize and homing time out");
+    return Status::Ok();
+  }
+  auto sensors = SimSensors::Create(*world_, config_, *perception_);
+  if (!sensors) return sensors.take_status();
+  sensors_ = std::move(*sensors);
+  auto features = services::PanoramaFeatures::Create(config_.camera.omni);
+  if (!features) return features.take_status();
+  VisionWorker::Options vo;
+  vo.light_name = [this] { return sensors_->light(); };
+  vo.frame_done = [this] { sensors_->FrameDone(); };
+  vision_ = std::make_unique<VisionWorker>(*perception_, catalog_, sensors_->camera(),
+                                           std::move(*features), std::move(vo));
+  vision_thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), "omni-vision");
+    vision_->Run();
+  });
+  if (sensors_->stereo_enabled()) {
+    stereo_thread_ = std::thread([this] {
+      pthread_setname_np(pthread_self(), "omni-stereo");
+      sensors_->RunStereo();
+    });
+  }
+  return Status::Ok();
+}
+
+void Daemon::StopPerception() {
+  if (sensors_) sensors_->RequestStop();
+  if (vision_) vision_->RequestStop();
+  if (vision_thread_.joinable()) vision_thread_.join();
+  if (stereo_thread_.joinable()) stereo_thread_.join();
+  if (storage_) storage_->RequestStop();
+  if (storage_thread_.joinable()) storage_thread_.join();
 }
 
 const char* Daemon::realtime_name() const {
@@ -444,6 +578,7 @@ int Daemon::Run() {
   control_->RequestStop();
   if (auto* sim = dynamic_cast<SimClock*>(clock_.get())) sim->shutdown();
   if (control_thread_.joinable()) control_thread_.join();
+  StopPerception();
   if (unlink_socket_) {
     ::unlink(socket_path_.c_str());
     unlink_socket_ = false;

@@ -5,8 +5,9 @@
 // STATUS= lines when the state changes.
 //
 // Threads: command server (epoll), control (fixed rate; SCHED_FIFO when [daemon] realtime and
-// permitted). Camera capture, vision, stereo obstacles, CAN and storage threads join as their
-// modules are wired in (see README, "The daemon, the CLI and systemd").
+// permitted), storage (map file, planner), vision (omni camera -> features -> homing observation,
+// localization, node views) and stereo obstacles (simulation: the rendered pair). They talk
+// through Perception (perception.h). Simulation runs them in lockstep with the control loop.
 //
 // Thread-safety: construct, Start() and Run() on the main thread; the object owns every thread
 // and joins them before Run() returns.
@@ -20,7 +21,12 @@
 #include "daemon/config/config.h"
 #include "daemon/runtime/control_loop.h"
 #include "daemon/runtime/motion.h"
+#include "daemon/runtime/node_catalog.h"
 #include "daemon/runtime/notify.h"
+#include "daemon/runtime/perception.h"
+#include "daemon/runtime/sim_sensors.h"
+#include "daemon/runtime/storage_worker.h"
+#include "daemon/runtime/vision_worker.h"
 #include "daemon/server/command_server.h"
 #include "drivers/base/clock.h"
 #include "drivers/sim/world.h"
@@ -56,6 +62,8 @@ class Daemon {
  private:
   class Handler;
   void StartControlThread();
+  Status StartPerception();
+  void StopPerception();
   std::string StatusLine(const StateSnapshot& s) const;
 
   Config config_;
@@ -73,6 +81,12 @@ class Daemon {
   std::unique_ptr<MotionBackend> motion_;
   std::unique_ptr<CommandQueue> commands_;
   std::unique_ptr<ReplyQueue> replies_;
+  std::unique_ptr<Perception> perception_;
+  NodeCatalog catalog_;
+  std::unique_ptr<StorageWorker> storage_;
+  std::unique_ptr<SimSensors> sensors_;
+  std::unique_ptr<VisionWorker> vision_;
+  std::thread storage_thread_, vision_thread_, stereo_thread_;
   std::unique_ptr<ControlLoop> control_;
   std::unique_ptr<Handler> handler_;
   std::unique_ptr<CommandServer> server_;

@@ -60,7 +60,9 @@ struct StateSnapshot {
   char goal_outcome[16];  // "" | active | reached | failed | cancelled
   uint64_t goal_seq;      // increments with every goto, so a waiting client sees its own
   int matches;            // positive matches with the target node (-1: none computed)
-  double score;           // entropy waypoint score of the current view (-1: none)
+  double score;           // entropy waypoint score of the newest node (-1: none)
+  int64_t scored_node;    // the node `score` belongs to
+  bool score_ok;          // score above the threshold (a good waypoint)
   double progress;        // 0..1 along the current route
   int route_edges_left;
   char fault[96];

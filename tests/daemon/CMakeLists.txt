@@ -16,3 +16,9 @@ foreach(svc observation localize route_planner node_storage)
   target_compile_definitions(test_services_${svc} PRIVATE
     OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# The paper's navigation through omninavd in simulation: teach by CLI/socket, goto, restart.
+omninav_add_test(test_daemon_navigation LABELS sim SOURCES daemon_navigation_test.cpp
+  LIBS omninav_client omninav_server)
+target_compile_definitions(test_daemon_navigation PRIVATE
+  OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OMNINAV_TEST_BUILD_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_daemon_navigation omninavd omninav)
