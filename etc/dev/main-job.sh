@@ -1,39 +1,154 @@
 #!/usr/bin/env bash
 # The main job on an already built tree: main-job.sh BUILD_DIR OUT_DIR
 #
-# Teach-and-roam in the simulated apartment: the simulated robot (CiA 402 drives on an in-process
-# CAN bus, rendered omnidirectional and stereo cameras, four people walking, day/night light)
-# is driven along the world's teaching route, stores one visual node per route point (each scored
-# with the waypoint entropy; poor places are named), then goes to random nodes through the graph.
-# One line per target; a summary and pictures at the end.
-#   OMNINAV_TARGETS (default 5), OMNINAV_WORLD (default etc/worlds/apartment.json),
-#   OMNINAV_SEED (default 1), OMNINAV_PEOPLE (default 4)
+# omninavd in simulation on the apartment, driven only through the `omninav` CLI, as a robot
+# integrator would: the simulated robot (CiA 402 drives on an in-process CAN bus, rendered
+# omnidirectional and stereo cameras, people walking) is teleoperated along the world's teaching
+# route (`omninav drive`), a visual node is stored at each route point (`omninav node add`) and
+# scored by the entropy of its matched feature bearings (poor waypoints are named), then it is
+# sent to random nodes (`omninav goto N --wait`): Dijkstra over the taught graph, then per edge
+# ALIGNMENT -> GENERAL_POSITIONING (odometry; OBSTACLE_AVOIDANCE when something is in the way) ->
+# POSE_STABILIZATION (visual homing). One line per target; a summary and the map at the end.
+#   OMNINAV_WORLD (default etc/worlds/apartment.json), OMNINAV_NODES (route points to teach,
+#   default 8; 0 = all), OMNINAV_TARGETS (default 3), OMNINAV_SEED (default 1),
+#   OMNINAV_ROAM=1 also runs the in-process `omninav-bench roam` (longer; its own pictures).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=$1
 out=$2
 mkdir -p "$out"
-bench="$build/bin/omninav-bench"
 world=${OMNINAV_WORLD:-$top/etc/worlds/apartment.json}
-targets=${OMNINAV_TARGETS:-5}
+nodes=${OMNINAV_NODES:-8}
+targets=${OMNINAV_TARGETS:-3}
 seed=${OMNINAV_SEED:-1}
-people=${OMNINAV_PEOPLE:-4}
+cli="$build/bin/omninav"
+work=$(mktemp -d /tmp/omninav-main-job-XXXXXX)
+sock="$work/omninavd.sock"
+db="$out/map.db"
+rm -f "$db" "$db-wal" "$db-shm"
+# The shipped simulation config, unpaced (the simulated clock runs as fast as the machine allows;
+# the cameras stay in lockstep with it, so the run is the same on any machine).
+sed -e 's/^speed_up = .*/speed_up = 0.0/' -e "s/^seed = .*/seed = $seed/" \
+  "$top/etc/omninav-sim.toml" >"$work/omninav-sim.toml"
+"$build/bin/omninavd" --config "$work/omninav-sim.toml" --world "$world" --db "$db" \
+  --socket "$sock" >"$out/omninavd.log" 2>&1 &
+daemon=$!
+trap 'kill $daemon 2>/dev/null || true; wait $daemon 2>/dev/null || true; rm -rf "$work"' EXIT
+for _ in $(seq 100); do
+  "$cli" --socket "$sock" status >/dev/null 2>&1 && break
+  sleep 0.1  # waiting for the daemon to bind its socket
+done
+echo "== omninavd (simulation) on $(basename "$world"): log in $out/omninavd.log"
+python3 - "$cli" "$sock" "$world" "$nodes" "$targets" "$seed" "$out" <<'PY'
+import json, math, random, subprocess, sys, time
+cli, sock, world_path, nodes_wanted, targets, seed, out = sys.argv[1:]
+nodes_wanted, targets, seed = int(nodes_wanted), int(targets), int(seed)
+world = json.load(open(world_path))
 
-echo "== What the simulated robot sees at its start pose: $out/render"
-"$bench" render --world "$world" --pose "$(python3 -c "import json,sys; print(','.join(map(str, json.load(open(sys.argv[1]))['start'])))" "$world" 2>/dev/null || echo 1.0,2.2,0.0)" \
-  --out "$out/render" >/dev/null
-echo "== Teach and roam: $targets random targets, $people people, day/night switching every 60 s"
-echo "   (a target counts as reached when the robot stops in visual homing within 10 cm of the"
-echo "    place it was taught; errors are measured against the simulator's ground truth)"
-"$bench" roam --world "$world" --targets "$targets" --people "$people" --lighting cycle \
-  --seed "$seed" --json "$out/roam.json" --out "$out"
+def omninav(*args, check=True):
+    r = subprocess.run([cli, "--socket", sock, *args], capture_output=True, text=True)
+    if check and r.returncode != 0:
+        sys.exit(f"omninav {' '.join(args)}: exit {r.returncode}: {r.stdout}{r.stderr}")
+    return r
+
+def status():
+    return json.loads(omninav("status", "--json").stdout)
+
+def run_for(seconds):
+    s = status(); end = s["time_s"] + seconds
+    while s["time_s"] < end: s = status()
+    return s
+
+def teleop(v, w):
+    omninav("drive", "--v", f"{v:.3f}", "--w", f"{w:.3f}", "--for", "0.2")
+    return run_for(0.2)
+
+def drive_to(x, y):  # the operator's eyes: steer from where the robot is
+    for _ in range(3000):
+        t = status()["truth"]
+        dx, dy = x - t["x_m"], y - t["y_m"]
+        d = math.hypot(dx, dy)
+        if d < 0.04: break
+        err = math.remainder(math.atan2(dy, dx) - t["theta_rad"], 2 * math.pi)
+        teleop(0.0 if abs(err) > 0.5 else min(0.3, 0.8 * d), max(-0.8, min(0.8, 2.0 * err)))
+    run_for(0.5)
+
+for _ in range(1000):
+    s = status()
+    if s["pose"]["valid"] and s["reason"] == "": break
+wall0 = time.time()
+route = world["route"]
+count = len(route) if nodes_wanted <= 0 else min(nodes_wanted, len(route))
+print(f"== teaching {count} of the route's {len(route)} places (drive + node add)")
+taught = {}   # node id -> true pose when taught (the simulator's ground truth)
+scored = set()
+def report_scores():
+    s = status(); sn = s.get("score_node")
+    if sn and sn["node"] not in scored:
+        scored.add(sn["node"])
+        verdict = "good waypoint" if sn["good"] else \
+            "POOR WAYPOINT: its features come from too few directions (homing there is unreliable)"
+        print(f"   node {sn['node']}: entropy score {s['score']:.2f} -> {verdict}")
+r = json.loads(omninav("map", "start", "--json").stdout)
+first = r["result"]["node"]
+taught[first] = status()["truth"]
+print(f"   node {first} at the start {route[0]}")
+for i in range(1, count):
+    x, y = route[i]
+    drive_to(x, y)
+    report_scores()
+    r = json.loads(omninav("node", "add", "--name", f"p{i}", "--json").stdout)
+    nid = r["result"]["node"]
+    taught[nid] = status()["truth"]
+    print(f"   node {nid} ('p{i}') at ({x:.2f}, {y:.2f}), t = {status()['time_s']:.0f} s sim")
+# the last node's validation view: 0.35 m on, then back
+t = status()["truth"]
+drive_to(t["x_m"] - 0.35 * math.cos(t["theta_rad"]), t["y_m"] - 0.35 * math.sin(t["theta_rad"]))
+report_scores()
+drive_to(t["x_m"], t["y_m"])
+omninav("map", "stop")
+print(f"== taught {len(taught)} nodes in {status()['time_s']:.0f} s simulated, "
+      f"{time.time() - wall0:.0f} s wall")
+
+rng = random.Random(seed)
+ids = sorted(taught)
+results = []
+for k in range(targets):
+    cur = status()["node"]
+    goal = rng.choice([n for n in ids if n != cur])
+    t0, w0 = status()["time_s"], time.time()
+    r = omninav("goto", str(goal), "--wait", "--timeout", "900", check=False)
+    phases = [l.strip() for l in r.stdout.splitlines() if l.startswith("  ")]
+    s = status()
+    tp = taught[goal]
+    err = 100 * math.hypot(s["truth"]["x_m"] - tp["x_m"], s["truth"]["y_m"] - tp["y_m"])
+    ok = r.returncode == 0
+    results.append((goal, ok, err))
+    seen = " > ".join(dict.fromkeys(p.split("/")[1] for p in phases if p.startswith("NAVIGATING/") and p.split("/")[1]))
+    print(f"target {k + 1}/{targets} -> node {goal:<3} {'reached' if ok else 'NOT reached':<11} "
+          f"error {err:5.1f} cm  {s['time_s'] - t0:5.1f} s sim {time.time() - w0:5.0f} s wall  [{seen}]")
+reached = sum(1 for _, ok, _ in results if ok)
+errs = sorted(e for _, ok, e in results if ok)
+print(f"== {reached}/{len(results)} targets reached; final error "
+      f"{'max %.1f cm' % errs[-1] if errs else 'n/a'}; collisions {status()['truth']['collisions']}; "
+      f"{status()['time_s']:.0f} s simulated in {time.time() - wall0:.0f} s wall")
+json.dump({"nodes": len(taught), "targets": len(results), "reached": reached,
+           "errors_cm": [e for _, _, e in results]}, open(f"{out}/main-job.json", "w"), indent=1)
+PY
+"$cli" --socket "$sock" nodes >"$out/nodes.txt"
+"$cli" --socket "$sock" map export --png "$out/map.png" >/dev/null
+"$cli" --socket "$sock" map export --dot "$out/map.dot" >/dev/null
+kill -TERM $daemon && wait $daemon || true
+trap 'rm -rf "$work"' EXIT
 cat <<TXT
-== Pictures in $out:
-   roam_map.png     the floor plan with the taught nodes (green: good waypoint, orange: poor),
-                    the graph's edges, the teaching drive (grey) and every trip (one colour each)
-   roam_phases.png  what the robot was doing over time (mapping, alignment, general positioning
-                    by odometry, obstacle avoidance, pose stabilization by visual homing)
-   roam_errors.png  final position error of every target against the 10 cm line
-   roam.json, roam_targets.csv  the figures
-   render/          the camera images at the start pose
+== In $out:
+   map.png        the taught graph on the floor plan (nodes coloured by waypoint score)
+   map.dot        the same graph for GraphViz; nodes.txt: \`omninav nodes\`
+   map.db         the SQLite map omninavd kept (open it again with --db)
+   main-job.json  the figures; omninavd.log: what the daemon said (phases, scores, stores)
 TXT
+if [ "${OMNINAV_ROAM:-0}" = 1 ]; then
+  echo "== The in-process bench on the same world: omninav-bench roam"
+  "$build/bin/omninav-bench" roam --world "$world" --targets "$targets" --people 4 --lighting cycle \
+    --seed "$seed" --json "$out/roam.json" --out "$out"
+fi
