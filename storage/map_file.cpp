@@ -170,11 +170,11 @@ Result<MapFileInfo> InspectMapFile(const std::string& path, IntegrityCheck check
                      "omninav map with schema version " + std::to_string(info.schema_version) +
                          ": its creation never completed");
 
+  std::string problems;
   auto ic = db->Prepare(check == IntegrityCheck::kFull ? "PRAGMA integrity_check(20)"
                                                        : "PRAGMA quick_check(20)");
   if (!ic) return Unchanged(path, ic.status().code(), "integrity check: " + ic.status().message());
-  std::string problems;
-  for (;;) {
+  while (check != IntegrityCheck::kDeferred) {
     auto row = ic->Step();
     if (!row)
       return Unchanged(path, row.status().code(), "integrity check: " + row.status().message());

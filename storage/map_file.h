@@ -30,6 +30,13 @@ struct MapFileInfo {
 enum class IntegrityCheck {
   kQuick,  // PRAGMA quick_check: b-tree structure, page accounting, CHECK/NOT NULL constraints
   kFull,   // PRAGMA integrity_check: also every index against its table (slower)
+  // Everything except the page walk: header, size, application_id, schema version and shape, the
+  // blob-size rules. For read-only opens that must be ready at once (a 10,000-node map is ~1 GB
+  // and quick_check reads every page of it, seconds on a robot's flash); the caller runs the walk
+  // later, e.g. InspectMapFile(path, kQuick) on another thread. A read-only connection cannot
+  // make a damaged file worse, and SQLite reports any damaged page it does read (SQLITE_CORRUPT).
+  // MapStore refuses it for read-write opens.
+  kDeferred,
 };
 
 // Everything short of writing: the file exists and is a regular file, has an SQLite header, is not

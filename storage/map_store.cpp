@@ -69,6 +69,8 @@ Result<MapStore> MapStore::Open(const std::string& path, const MapStoreOptions& 
       return Status(ENOENT, path + ": no map file here");
     if (Status s = CreateMapFile(path); !s.ok()) return s;
   }
+  if (options.check == IntegrityCheck::kDeferred && !options.read_only)
+    return Status::Invalid(path + ": a deferred integrity check is for read-only opens only");
   auto info = InspectMapFile(path, options.check);
   if (!info) return info.take_status();
   if (options.read_only && info->schema_version < kSchemaVersion)
@@ -127,13 +129,10 @@ Result<int64_t> MapStore::AddNode(const NodeRecord& node, std::span<const EdgeRe
 
   auto tx = SqliteTransaction::Begin(db_);
   if (!tx) return tx.take_status();
-  auto st = db_.Prepare(
-      "INSERT INTO nodes(name, created_unix_ms, pose_x_m, pose_y_m, pose_theta_rad, "
-      "panorama_png, panorama_width_px, panorama_height_px, feature_count, keypoint_stride_bytes, "
-      "keypoints, descriptor_rows, descriptor_cols, descriptors, score, histogram_bins, "
-      "histogram, lighting, mean_intensity, capture_json) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, "
-      "?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20)");
-  if (!st) return st.take_status();
+  auto cached = Cached(kInsertNodeSql);
+  if (!cached) return cached.take_status();
+  SqliteStatement* st = *cached;
+  st->Reset();  // a failed earlier call may have left it mid-step
   // A placeholder name unique in this transaction; replaced by "node-<id>" below when unnamed.
   const std::string name = node.name.empty() ? "\x01unnamed" : node.name;
   const int64_t n = static_cast<int64_t>(node.features.size());
@@ -174,11 +173,12 @@ Result<int64_t> MapStore::AddNode(const NodeRecord& node, std::span<const EdgeRe
     if (Status s = rn->Run(); !s.ok()) return s;
   }
   if (!edges.empty()) {
-    auto es = db_.Prepare(kInsertEdge);
+    auto es = Cached(kInsertEdgeSql);
     if (!es) return es.take_status();
+    (*es)->Reset();
     for (const EdgeRecord& e : edges) {
-      if (b = BindEdge(*es, e, id); !b.ok()) return b;
-      if (Status s = es->Run(); !s.ok()) return s;
+      if (b = BindEdge(**es, e, id); !b.ok()) return b;
+      if (Status s = (*es)->Run(); !s.ok()) return s;
     }
   }
   if (Status s = tx->Commit(); !s.ok()) return s;
@@ -231,15 +231,39 @@ Result<NodeRecord> MapStore::GetNode(int64_t id) {
 Result<FeatureSet> MapStore::GetFeatures(int64_t id) {
   // Same column order as kNodeColumns up to capture_json, but the panorama is not read at all
   // (SQLite does not load an unreferenced trailing blob's overflow pages).
-  auto st = db_.Prepare(std::string("SELECT ") + kNodeColumns + " FROM nodes WHERE id = ?1");
-  if (!st) return st.take_status();
-  if (Status s = st->BindInt(1, id); !s.ok()) return s;
-  auto row = st->Step();
+  auto cached = Cached(kSelectFeaturesSql);
+  if (!cached) return cached.take_status();
+  SqliteStatement& st = **cached;
+  st.Reset();
+  struct ResetAtExit {
+    SqliteStatement& st;
+    ~ResetAtExit() { st.Reset(); }  // ends the read transaction and frees the row
+  } reset_at_exit{st};
+  if (Status s = st.BindInt(1, id); !s.ok()) return s;
+  auto row = st.Step();
   if (!row) return row.take_status();
   if (!*row) return Status(ENOENT, NodeWhat(id) + " not found");
-  auto r = ReadNodeRow(*st, false);
+  auto r = ReadNodeRow(st, false);
   if (!r) return r.take_status();
   return std::move(r->features);
+}
+
+Result<SqliteStatement*> MapStore::Cached(CachedSql which) {
+  SqliteStatement& slot = cached_[which];
+  if (slot.valid()) return &slot;
+  static const std::string kSql[kNumCachedSql] = {
+      "INSERT INTO nodes(name, created_unix_ms, pose_x_m, pose_y_m, pose_theta_rad, "
+      "panorama_png, panorama_width_px, panorama_height_px, feature_count, keypoint_stride_bytes, "
+      "keypoints, descriptor_rows, descriptor_cols, descriptors, score, histogram_bins, "
+      "histogram, lighting, mean_intensity, capture_json) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, "
+      "?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20)",
+      kInsertEdge,
+      std::string("SELECT ") + kNodeColumns + " FROM nodes WHERE id = ?1",
+  };
+  auto st = db_.Prepare(kSql[which]);
+  if (!st) return st.take_status();
+  slot = std::move(*st);
+  return &slot;
 }
 
 Result<std::vector<NodeSummary>> MapStore::ListNodes() {

@@ -100,11 +100,16 @@ class MapStore {
   MapStore() = default;
   Status Configure();
   Result<NodeRecord> ReadNodeRow(SqliteStatement& st, bool with_panorama);
+  // The statements of the hot paths (AddNode, GetFeatures), prepared once per connection: each
+  // prepare parses the SQL and plans it again (tens of microseconds, every call).
+  enum CachedSql { kInsertNodeSql, kInsertEdgeSql, kSelectFeaturesSql, kNumCachedSql };
+  Result<SqliteStatement*> Cached(CachedSql which);
 
   std::string path_;
   bool read_only_ = false;
   MapFileInfo info_;
   SqliteDb db_;
+  SqliteStatement cached_[kNumCachedSql];  // after db_: finalized first (close_v2 regardless)
 };
 
 }  // namespace omninav::storage

@@ -44,7 +44,7 @@ target_link_libraries(omninav-bench PRIVATE omninav_topo_graph)
 # statemachine: stereo obstacle pipeline and state-machine step cost (nav/obstacle, nav/statemachine).
 target_sources(omninav-bench PRIVATE bench_obstacle.cpp)
 target_link_libraries(omninav-bench PRIVATE omninav_obstacle_stereo omninav_statemachine)
-target_sources(omninav-bench PRIVATE bench_localize.cpp)
+target_sources(omninav-bench PRIVATE bench_localize.cpp bench_map_write.cpp)
 target_link_libraries(omninav-bench PRIVATE omninav_localization omninav_vision omninav_sim_world)
 # daemon: control-loop jitter under load, omninavd CPU/memory in simulation (daemon/runtime).
 target_sources(omninav-bench PRIVATE bench_daemon.cpp)

@@ -14,11 +14,15 @@
 // timed (commit included, synchronous=FULL). Then the localization index is built
 // (BuildMapIndex: vocabulary tree 10 x 4 trained on the map's own descriptors).
 //
-// Timed: (1) opening the map read-only with quick_check plus loading the localizer (vocabulary
-// and word ids), (2) Localize() per query. Queries are rendered at node positions (uniformly
-// chosen nodes) with a new random heading (the robot arrives facing anywhere), the people at a
-// different time, new sensor noise, lighting --query-light. top1: the best-ranked candidate is
-// the node the query was rendered at; wrong_accepted: accepted, but another node.
+// Timed: (1) opening the map ready to localize: a read-only open with the integrity page walk
+// deferred (IntegrityCheck::kDeferred: header, schema, blob sizes) plus loading the localizer
+// (vocabulary and word ids); then, separately, the deferred quick_check walk that a daemon runs
+// in the background; (2) Localize() per query, wall time and process CPU time (all threads, so an
+// OpenCV worker thread would be counted; run it under `taskset -c 1` for one core). Queries are
+// rendered at node positions (uniformly chosen nodes) with a new random heading (the robot arrives
+// facing anywhere), the people at a different time, new sensor noise, lighting --query-light. top1:
+// the best-ranked candidate is the node the query was rendered at; wrong_accepted: accepted, but
+// another node.
 #include <time.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -53,7 +57,7 @@ using Clock = std::chrono::steady_clock;
 
 double CpuMs() {
   timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 double MsSince(Clock::time_point t0) {
@@ -144,8 +148,10 @@ int Fail(const std::string& msg) {
 }
 
 int RunLocalize(const std::vector<std::string>& argv) {
-  auto args = Args::Parse(argv, {"world", "nodes", "queries", "light", "query-light", "db",
-                                 "max-features", "shortlist", "seed", "json"});
+  auto args = Args::Parse(argv,
+                          {"world", "nodes", "queries", "light", "query-light", "db",
+                           "max-features", "shortlist", "seed", "json"},
+                          {"verbose"});
   if (!args) return Fail(args.status().message());
   if (!args->has("world")) {
     std::fprintf(stderr,
@@ -264,11 +270,12 @@ int RunLocalize(const std::vector<std::string>& argv) {
   // (1) Open ready to localize (drop nothing from the page cache: a robot that just booted
   // would read cold; this is the warm figure, stated so).
   const auto t_open = Clock::now();
-  auto store = storage::MapStore::Open(db_path, {.read_only = true});
+  auto store = storage::MapStore::Open(
+      db_path, {.read_only = true, .check = storage::IntegrityCheck::kDeferred});
   if (!store) return Fail(store.status().message());
-  const double quick_check_open_ms = MsSince(t_open);
+  const double inspect_open_ms = MsSince(t_open);
   auto reader = storage::MapStore::Open(
-      db_path, {.read_only = true, .check = storage::IntegrityCheck::kQuick});
+      db_path, {.read_only = true, .check = storage::IntegrityCheck::kDeferred});
   if (!reader) return Fail(reader.status().message());
   const auto t_load = Clock::now();
   localization::LocalizerOptions lo;
@@ -277,15 +284,20 @@ int RunLocalize(const std::vector<std::string>& argv) {
       *store, [&](int64_t id) { return reader->GetFeatures(id); }, lo);
   if (!loc) return Fail(loc.status().message());
   const double load_ms = MsSince(t_load);
-  const double open_ms = quick_check_open_ms + load_ms;
+  const double open_ms = MsSince(t_open);
+  // The deferred page walk, as the daemon runs it on its storage thread meanwhile.
+  const auto t_walk = Clock::now();
+  if (auto walk = storage::InspectMapFile(db_path, storage::IntegrityCheck::kQuick); !walk)
+    return Fail(walk.status().message());
+  const double quick_check_ms = MsSince(t_walk);
   auto summaries = store->ListNodes();
   if (!summaries) return Fail(summaries.status().message());
   auto meta = store->Metadata();
   std::printf(
-      "localize: %s: %zu nodes, %lld bytes; open with quick_check %.0f ms + load index "
-      "%.0f ms = %.0f ms\n",
+      "localize: %s: %zu nodes, %lld bytes; ready to localize in %.0f ms (inspect + open %.0f "
+      "ms, load index %.0f ms); deferred quick_check walk %.0f ms\n",
       db_path.c_str(), summaries->size(), static_cast<long long>(store->opened_info().size_bytes),
-      quick_check_open_ms, load_ms, open_ms);
+      open_ms, inspect_open_ms, load_ms, quick_check_ms);
 
   // (2) Queries.
   std::uniform_int_distribution<size_t> pick(0, places.size() - 1);
@@ -314,14 +326,31 @@ int RunLocalize(const std::vector<std::string>& argv) {
     match_ms.push_back(r->match_ms);
     fetch_ms.push_back(r->fetch_ms);
     if (!r->candidates.empty() && r->candidates[0].node == truth) ++top1;
+    if (args->has("verbose") && (r->candidates.empty() || r->candidates[0].node != truth)) {
+      std::printf("  miss: query at node %lld (%zu features): %s\n", static_cast<long long>(truth),
+                  fs.size(), r->reason.c_str());
+      for (const auto& c : r->candidates) {
+        const auto& n =
+            *std::find_if(summaries->begin(), summaries->end(),
+                          [&](const storage::NodeSummary& x) { return x.id == c.node; });
+        std::printf("    node %lld%s: r %.3f, %d positives of %lld, bow %.3f, %.2f m away\n",
+                    static_cast<long long>(c.node), c.node == truth ? " (truth)" : "", c.ratio,
+                    c.positive_matches, static_cast<long long>(n.feature_count),
+                    static_cast<double>(c.bow_score),
+                    std::hypot(n.pose.x_m - p.pose.x_m, n.pose.y_m - p.pose.y_m));
+      }
+    }
     for (const auto& c : r->candidates)
       if (c.node == truth) ++in_shortlist;
     if (r->accepted) {
       ++accepted;
       if (r->node != truth) {
         ++wrong_accepted;
-        std::printf("  WRONG: query at node %lld accepted node %lld (%s)\n",
-                    static_cast<long long>(truth), static_cast<long long>(r->node),
+        double off_m = -1;
+        for (const auto& n : *summaries)
+          if (n.id == r->node) off_m = std::hypot(n.pose.x_m - p.pose.x_m, n.pose.y_m - p.pose.y_m);
+        std::printf("  WRONG: query at node %lld accepted node %lld, %.2f m away (%s)\n",
+                    static_cast<long long>(truth), static_cast<long long>(r->node), off_m,
                     r->reason.c_str());
       }
     }
@@ -333,7 +362,7 @@ int RunLocalize(const std::vector<std::string>& argv) {
       summaries->size(), world_names.c_str(), light.c_str(), *queries_n, query_light.c_str(),
       features_sum / nq);
   std::printf(
-      "  Localize: p50 %.2f ms, p99 %.2f ms (thread cpu p50 %.2f, p99 %.2f); exact "
+      "  Localize: p50 %.2f ms, p99 %.2f ms (process cpu p50 %.2f, p99 %.2f); exact "
       "matching p50 %.2f ms, feature fetch p50 %.2f ms\n",
       Pct(ms, 0.5), Pct(ms, 0.99), Pct(cpu, 0.5), Pct(cpu, 0.99), Pct(match_ms, 0.5),
       Pct(fetch_ms, 0.5));
@@ -356,7 +385,8 @@ int RunLocalize(const std::vector<std::string>& argv) {
                         {"shortlist", *shortlist},
                         {"features_per_query", features_sum / nq},
                         {"open_ready_ms", open_ms},
-                        {"open_quick_check_ms", quick_check_open_ms},
+                        {"open_inspect_ms", inspect_open_ms},
+                        {"deferred_quick_check_ms", quick_check_ms},
                         {"load_index_ms", load_ms},
                         {"map_bytes", store->opened_info().size_bytes},
                         {"db", db_path},

@@ -6,8 +6,11 @@
 // as TopoMap makes them (driven distance plus turning); "random" = U(0.5, 1.5) regardless of
 // length, which weakens the goal-directed potential (k = 0.5) and is the harder case. Each query
 // goes from a random node in the leftmost tenth of the grid to one in the rightmost tenth, so most
-// of the graph is settled (close to the worst case). The planning snapshot (CSR) is built once
-// before timing, as in the daemon where it is rebuilt only when the map changes.
+// of the graph is settled by plain Dijkstra (close to its worst case). The planning snapshot (CSR
+// and the landmark distances) is built once before timing, as in the daemon where it is rebuilt
+// only when the map changes; its build time is reported. Three searches per query, all exact:
+// the planner's default (landmark + straight-line potential), straight line only, plain Dijkstra;
+// their costs must agree.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -94,8 +97,8 @@ int RunPlan(const std::vector<std::string>& argv) {
   const double build_ms = std::chrono::duration<double, std::milli>(Clock::now() - tb).count();
 
   const long band = std::max(1L, w / 10);
-  std::vector<double> ms, plain_ms, cpu, plain_cpu;
-  double settled_sum = 0, plain_settled_sum = 0;
+  std::vector<double> ms, plain_ms, cpu, plain_cpu, line_cpu;
+  double settled_sum = 0, plain_settled_sum = 0, line_settled_sum = 0;
   int unreachable = 0, disagreements = 0;
   for (long q = 0; q < *queries_arg; ++q) {
     const long y0 = static_cast<long>(rng() % static_cast<unsigned long>(h));
@@ -111,8 +114,14 @@ int RunPlan(const std::vector<std::string>& argv) {
     auto plain = graph->ShortestPath(from, to, {.goal_directed = false});
     const auto t2 = Clock::now();
     const double c2 = cpu_ms();
+    auto line = graph->ShortestPath(from, to, {.goal_directed = true, .landmarks = false});
+    const double c3 = cpu_ms();
     cpu.push_back(c1 - c0);
     plain_cpu.push_back(c2 - c1);
+    line_cpu.push_back(c3 - c2);
+    if (line.ok() != plain.ok() || (line.ok() && std::fabs(line->cost - plain->cost) > 1e-3))
+      ++disagreements;
+    if (line) line_settled_sum += static_cast<double>(line->settled);
     ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     plain_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
     if (p.ok() != plain.ok() || (p.ok() && std::fabs(p->cost - plain->cost) > 1e-3))
@@ -136,16 +145,24 @@ int RunPlan(const std::vector<std::string>& argv) {
   std::printf(
       "plan: %ld nodes (%ld x %ld grid), %zu edges (%.1f%% blocked), %s costs, %ld queries\n", n, w,
       h, num_edges, 100 * *blocked_arg, cost_model.c_str(), *queries_arg);
+  const double line_cpu_p50 = pct(line_cpu, 0.5), line_settled_mean = line_settled_sum / found;
   std::printf(
-      "  planner (Dijkstra + consistent goal potential, k = %.3f): p50 %.2f ms, p99 %.2f ms, "
-      "max %.2f ms (cpu p50 %.2f ms), %.0f nodes settled on average\n",
-      graph->potential_scale(), p50, p99, max_ms, cpu_p50, settled_mean);
+      "  planner (Dijkstra + consistent potential: max of %zu landmark bounds and the straight "
+      "line): p50 %.2f ms, p99 %.2f ms, max %.2f ms (cpu p50 %.2f ms), %.0f nodes settled on "
+      "average\n",
+      map::kPlanLandmarks, p50, p99, max_ms, cpu_p50, settled_mean);
+  std::printf(
+      "  straight-line potential only (k = %.3f):        cpu p50 %.2f ms, %.0f nodes settled on "
+      "average\n",
+      graph->potential_scale(), line_cpu_p50, line_settled_mean);
   std::printf(
       "  plain Dijkstra:                                  p50 %.2f ms, p99 %.2f ms, "
       "(cpu p50 %.2f ms), %.0f nodes settled on average\n",
       plain_p50, plain_p99, plain_cpu_p50, plain_settled_mean);
-  std::printf("  %d unreachable, %d cost disagreements between the two; snapshot build %.1f ms\n",
-              unreachable, disagreements, build_ms);
+  std::printf(
+      "  %d unreachable, %d cost disagreements with plain Dijkstra; snapshot build (CSR + "
+      "landmarks) %.1f ms\n",
+      unreachable, disagreements, build_ms);
   if (args->has("json")) {
     nlohmann::json j = {{"nodes", n},
                         {"edges", num_edges},
@@ -157,6 +174,9 @@ int RunPlan(const std::vector<std::string>& argv) {
                         {"costs", cost_model},
                         {"plain_dijkstra_cpu_ms_p50", plain_cpu_p50},
                         {"settled_mean", settled_mean},
+                        {"landmarks", map::kPlanLandmarks},
+                        {"straight_line_only_cpu_ms_p50", line_cpu_p50},
+                        {"straight_line_only_settled_mean", line_settled_mean},
                         {"potential_scale", graph->potential_scale()},
                         {"plain_dijkstra_ms_p50", plain_p50},
                         {"plain_dijkstra_ms_p99", plain_p99},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 namespace omninav::localization {
@@ -15,6 +16,20 @@ std::string Num(double v, int decimals) {
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return buf;
 }
+// Matches whose landmark kept its elevation (a rotation leaves elevations unchanged; a
+// translation changes those of nearby landmarks).
+size_t CountSameElevation(const FeatureSet& current, const FeatureSet& reference,
+                          const std::vector<FeatureMatch>& matches, double max_residual_rad) {
+  size_t n = 0;
+  for (const FeatureMatch& m : matches) {
+    const double de =
+        static_cast<double>(current.features[static_cast<size_t>(m.current)].elevation_rad) -
+        static_cast<double>(reference.features[static_cast<size_t>(m.reference)].elevation_rad);
+    if (std::abs(de) <= max_residual_rad) ++n;
+  }
+  return n;
+}
+
 }  // namespace
 
 Localizer::Localizer(VocabularyTree vocabulary, FeatureProvider provider, LocalizerOptions options)
@@ -97,12 +112,14 @@ Result<LocalizationResult> Localizer::Localize(const FeatureSet& current) {
     auto matches = MatchFeatures(current, reference, options_.match);
     if (!matches) return matches.take_status();
     const RejectionResult rej = RejectOutliers(current, reference, *matches, options_.rejection);
+    const size_t positives =
+        CountSameElevation(current, reference, rej.inliers, options_.max_elevation_residual_rad);
     r.match_ms += MsSince(t0);
     Candidate c;
     c.node = s.node;
     c.bow_score = s.score;
-    c.positive_matches = static_cast<int>(rej.inliers.size());
-    c.ratio = MatchingRatio(rej.inliers.size(), reference.size());
+    c.positive_matches = static_cast<int>(positives);
+    c.ratio = MatchingRatio(positives, reference.size());
     c.rotation_rad = rej.rotation_rad;
     r.candidates.push_back(c);
   }

@@ -3,11 +3,25 @@
 // 1. Quantize the current view's SIFT descriptors with the map's VocabularyTree.
 // 2. Shortlist the `shortlist_size` nodes with the highest tf-idf similarity (BowIndex).
 // 3. Match the current features exactly against each shortlisted node (nav/vision: L2 nearest
-//    neighbour, Lowe ratio, cross-check, then geometric outlier rejection) and compute the
-//    matching ratio r = positive matches / the node's feature count (vision's MatchingRatio).
+//    neighbour, Lowe ratio, cross-check), verify the matches as views from the same place (below)
+//    and compute the matching ratio r = positive matches / the node's feature count (vision's
+//    MatchingRatio).
 // 4. Rank by r. Accept the best node only if r_second / r_best <= accept_ratio (0.7, the paper)
 //    and it has at least min_positive_matches positive matches; otherwise report the ranked
 //    candidates and why. With a single shortlisted node r_second is 0.
+//
+// Place verification. The question is "is the robot at this node?". A view taken at a node differs
+// from the node's own view only by a rotation: every true match keeps its elevation and shifts its
+// bearing by one common angle, to within the keypoint precision (a pixel or two; the default
+// 720 x 180 panorama has 0.5 deg per column, 0.3 deg per row) and keeps its SIFT scale. From a
+// neighbouring node 0.2-0.4 m away, landmarks 1-4 m off move by several degrees of parallax, in
+// bearing and in elevation. Homing's rejection window (45 deg, meant for views metres apart) lets
+// every neighbour keep almost all its matches, and then the ratio ranks neighbours with fewer
+// features first: that was why only 2 in 3 queries ranked the true node first. So the windows
+// here are tight (2 deg bearing residual around the consensus rotation, 1 deg elevation change,
+// scale within 2^0.5): the node the robot stands at keeps its matches, its neighbours keep only
+// their far landmarks, and wrong places almost none. A robot between nodes still ranks the
+// nearest first (least parallax); widen the windows for sparse maps.
 //
 // The index only decides which nodes are matched exactly; the decision itself is the paper's.
 // Stored features are fetched through a FeatureProvider (typically MapStore::GetFeatures on the
@@ -26,6 +40,7 @@
 #include "drivers/base/status.h"
 #include "nav/localization/bow_index.h"
 #include "nav/localization/vocabulary.h"
+#include "nav/vision/angles.h"
 #include "nav/vision/feature_set.h"
 #include "nav/vision/matcher.h"
 #include "nav/vision/outlier_rejection.h"
@@ -40,7 +55,12 @@ struct LocalizerOptions {
   int min_positive_matches = 12;  // below this the best node is not trusted either
   size_t feature_cache_nodes = 128;
   MatchOptions match;
-  RejectionOptions rejection;
+  // Same-place verification (see above): the bearing window around the consensus rotation, the
+  // scale window, and the elevation window.
+  RejectionOptions rejection = {.max_bearing_residual_rad = RadFromDeg(2.0),
+                                .max_abs_log2_scale_ratio = 0.5,
+                                .min_inliers = 3};
+  double max_elevation_residual_rad = RadFromDeg(1.0);
 };
 
 struct Candidate {

@@ -9,6 +9,11 @@ namespace omninav::map {
 namespace {
 constexpr uint32_t kNoSlot = 0xffffffffu;
 
+// What the search relaxes: the cost, or +inf for a blocked edge (one compare in the hot loop).
+float ArcCost(const GraphEdge& e) {
+  return e.blocked ? std::numeric_limits<float>::infinity() : static_cast<float>(e.cost);
+}
+
 std::string EdgeName(NodeId from, NodeId to) {
   return "edge " + std::to_string(from) + " -> " + std::to_string(to);
 }
@@ -103,7 +108,7 @@ Status TopoGraph::SetEdgeBlocked(NodeId from, NodeId to, bool blocked) {
   auto i = EdgeIndex(from, to);
   if (!i) return Status(ENOENT, EdgeName(from, to) + " not found");
   edges_[*i].blocked = blocked;
-  if (csr_valid_) blocked_[edge_slot_[*i]] = blocked ? 1 : 0;
+  if (csr_valid_) arcs_[edge_slot_[*i]].cost = ArcCost(edges_[*i]);
   return Status::Ok();
 }
 
@@ -112,9 +117,12 @@ Status TopoGraph::SetEdgeCost(NodeId from, NodeId to, double cost) {
     return Status::Invalid(EdgeName(from, to) + ": cost must be finite and >= 0");
   auto i = EdgeIndex(from, to);
   if (!i) return Status(ENOENT, EdgeName(from, to) + " not found");
+  // A lower cost can make the landmark bounds overestimate; a higher one cannot.
+  if (cost < edges_[*i].cost) landmarks_valid_ = false;
   edges_[*i].cost = cost;
   if (csr_valid_) {
-    costs_[edge_slot_[*i]] = static_cast<float>(cost);
+    arcs_[edge_slot_[*i]].cost = ArcCost(edges_[*i]);
+    real_cost_[edge_slot_[*i]] = static_cast<float>(cost);
     UpdatePotentialScale();
   }
   return Status::Ok();
@@ -139,13 +147,14 @@ void TopoGraph::UpdatePotentialScale() {
   // (blocked edges count too: unblocking one must not make the potential inadmissible). The float
   // search rounds, so k is shrunk by a hair to stay on the safe side.
   double k = std::numeric_limits<double>::infinity();
-  for (uint32_t s = 0; s < targets_.size(); ++s) {
+  for (uint32_t s = 0; s < arcs_.size(); ++s) {
     const double dx =
-        static_cast<double>(px_[slot_from_[s]]) - static_cast<double>(px_[targets_[s]]);
+        static_cast<double>(px_[slot_from_[s]]) - static_cast<double>(px_[arcs_[s].target]);
     const double dy =
-        static_cast<double>(py_[slot_from_[s]]) - static_cast<double>(py_[targets_[s]]);
+        static_cast<double>(py_[slot_from_[s]]) - static_cast<double>(py_[arcs_[s].target]);
     const double len = std::sqrt(dx * dx + dy * dy);
-    if (len > 1e-9) k = std::min(k, static_cast<double>(costs_[s]) / len);
+    const double cost = static_cast<double>(static_cast<float>(edges_[slot_edge_[s]].cost));
+    if (len > 1e-9) k = std::min(k, cost / len);
   }
   potential_scale_ = std::isfinite(k) ? k * (1.0 - 1e-5) : 0.0;
 }
@@ -159,17 +168,15 @@ void TopoGraph::BuildCsr() {
     ++offsets_[from_pos[i] + 1];
   }
   for (size_t v = 0; v < n; ++v) offsets_[v + 1] += offsets_[v];
-  targets_.resize(m);
-  costs_.resize(m);
-  blocked_.resize(m);
+  arcs_.resize(m);
+  real_cost_.resize(m);
   slot_edge_.resize(m);
   edge_slot_.resize(m);
   std::vector<uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
   for (size_t i = 0; i < m; ++i) {
     const uint32_t s = fill[from_pos[i]]++;
-    targets_[s] = index_.at(edges_[i].to);
-    costs_[s] = static_cast<float>(edges_[i].cost);
-    blocked_[s] = edges_[i].blocked ? 1 : 0;
+    arcs_[s] = {index_.at(edges_[i].to), ArcCost(edges_[i])};
+    real_cost_[s] = static_cast<float>(edges_[i].cost);
     slot_edge_[s] = static_cast<uint32_t>(i);
     edge_slot_[i] = s;
   }
@@ -185,10 +192,70 @@ void TopoGraph::BuildCsr() {
   UpdatePotentialScale();
   search_.assign(n, SearchNode{});
   prev_slot_.resize(n);
-  heap_.clear();
-  heap_.reserve(std::min<size_t>(n, 1 << 16));
+  heap_.Clear();
   generation_ = 0;
   csr_valid_ = true;
+  landmarks_valid_ = false;
+}
+
+void TopoGraph::FullSearch(uint32_t src, bool reverse, std::vector<float>& dist) {
+  const std::vector<uint32_t>& off = reverse ? rev_offsets_ : offsets_;
+  dist.assign(nodes_.size(), std::numeric_limits<float>::infinity());
+  std::vector<uint8_t> done(nodes_.size(), 0);
+  RadixHeap& heap = heap_;
+  heap.Clear();
+  dist[src] = 0;
+  heap.Push(0, src);
+  while (!heap.empty()) {
+    const uint32_t u = heap.Pop();
+    if (done[u]) continue;
+    done[u] = 1;
+    for (uint32_t s = off[u]; s < off[u + 1]; ++s) {
+      const uint32_t v = reverse ? rev_arcs_[s].target : arcs_[s].target;
+      const float nd = dist[u] + (reverse ? rev_arcs_[s].cost : real_cost_[s]);
+      if (nd < dist[v]) {
+        dist[v] = nd;
+        heap.Push(nd, v);
+      }
+    }
+  }
+}
+
+void TopoGraph::BuildLandmarks() {
+  const size_t n = nodes_.size(), m = arcs_.size();
+  // Reverse CSR with the real (unblocked) costs.
+  rev_offsets_.assign(n + 1, 0);
+  for (size_t s = 0; s < m; ++s) ++rev_offsets_[arcs_[s].target + 1];
+  for (size_t v = 0; v < n; ++v) rev_offsets_[v + 1] += rev_offsets_[v];
+  rev_arcs_.resize(m);
+  std::vector<uint32_t> fill(rev_offsets_.begin(), rev_offsets_.end() - 1);
+  for (uint32_t s = 0; s < m; ++s)
+    rev_arcs_[fill[arcs_[s].target]++] = {slot_from_[s], real_cost_[s]};
+
+  // Farthest-point selection: each landmark is the node farthest (forward) from those chosen so
+  // far (nodes none of them reaches count as farthest), so the landmarks spread to the map's
+  // extremities, where their bounds are tightest.
+  constexpr size_t L = kPlanLandmarks;
+  landmark_dist_.assign(n * 2 * L, std::numeric_limits<float>::infinity());
+  std::vector<float> from, to, nearest(n, std::numeric_limits<float>::infinity());
+  FullSearch(0, false, from);
+  uint32_t next = 0;
+  for (size_t l = 0; l < L && n > 0; ++l) {
+    float far = -1;
+    const std::vector<float>& score = l == 0 ? from : nearest;
+    for (uint32_t v = 0; v < n; ++v)
+      if (score[v] > far) far = score[v], next = v;
+    FullSearch(next, false, from);
+    FullSearch(next, true, to);
+    for (uint32_t v = 0; v < n; ++v) {
+      landmark_dist_[(v * L + l) * 2] = from[v];
+      landmark_dist_[(v * L + l) * 2 + 1] = to[v];
+      nearest[v] = std::min(nearest[v], from[v]);
+    }
+  }
+  generation_ = 0;  // FullSearch does not use the stamps, but keep the invariant simple
+  std::fill(search_.begin(), search_.end(), SearchNode{});
+  landmarks_valid_ = true;
 }
 
 Result<Path> TopoGraph::ShortestPath(NodeId from, NodeId to, const PlanOptions& options) {
@@ -196,6 +263,8 @@ Result<Path> TopoGraph::ShortestPath(NodeId from, NodeId to, const PlanOptions& 
   if (fi == index_.end()) return Status(ENOENT, "node " + std::to_string(from) + " not found");
   if (ti == index_.end()) return Status(ENOENT, "node " + std::to_string(to) + " not found");
   if (!csr_valid_) BuildCsr();
+  const bool use_landmarks = options.goal_directed && options.landmarks && !nodes_.empty();
+  if (use_landmarks && !landmarks_valid_) BuildLandmarks();
   // Generations step by 2: stamp == gen means "reached", gen + 1 means "settled".
   generation_ += 2;
   if (generation_ < 2) {  // wrapped: clear the stamps once every 2^31 queries
@@ -213,26 +282,51 @@ Result<Path> TopoGraph::ShortestPath(NodeId from, NodeId to, const PlanOptions& 
   const bool use_h = options.goal_directed && potential_scale_ > 0;
   const float k = static_cast<float>(potential_scale_);
   const float gx = px_[dst], gy = py_[dst];
+  // Landmark bound: d(v,t) >= d(v,L) - d(t,L) and >= d(L,t) - d(L,v) for every landmark L (an
+  // infinite term means t cannot be reached from v at all). Scaled by a hair below 1, which keeps
+  // it consistent despite float rounding in the stored distances.
+  constexpr size_t L = kPlanLandmarks;
+  float goal_from[L], goal_to[L];
+  if (use_landmarks) {
+    for (size_t l = 0; l < L; ++l) {
+      goal_from[l] = landmark_dist_[(dst * L + l) * 2];
+      goal_to[l] = landmark_dist_[(dst * L + l) * 2 + 1];
+    }
+  }
+  const float* lm = landmark_dist_.data();
   auto h = [&](uint32_t v) {
-    if (!use_h) return 0.0f;
-    const float dx = px_[v] - gx, dy = py_[v] - gy;
-    return k * std::sqrt(dx * dx + dy * dy);
+    float best = 0;
+    if (use_h) {
+      const float dx = px_[v] - gx, dy = py_[v] - gy;
+      best = k * std::sqrt(dx * dx + dy * dy);
+    }
+    if (use_landmarks) {
+      const float* dv = lm + static_cast<size_t>(v) * L * 2;
+      float b = 0;
+      for (size_t l = 0; l < L; ++l) {
+        const float a1 = dv[2 * l + 1] - goal_to[l];  // d(v,L) - d(t,L)
+        const float a2 = goal_from[l] - dv[2 * l];    // d(L,t) - d(L,v)
+        b = a1 > b ? a1 : b;  // NaN (inf - inf: both unreachable) compares false: ignored
+        b = a2 > b ? a2 : b;
+      }
+      best = std::max(best, b * (1.0f - 1e-5f));
+    }
+    return best;
   };
 
-  // Binary heap with lazy deletion: the key travels with the entry (no indirection per
-  // comparison); an entry whose node was settled meanwhile is skipped when popped.
-  std::vector<HeapEntry>& heap = heap_;
-  heap.clear();
-  auto greater = [](const HeapEntry& a, const HeapEntry& b) { return a.key > b.key; };
+  // Radix heap with lazy deletion: an entry whose node was settled meanwhile is skipped when
+  // popped (cheaper than decrease-key bookkeeping; the heap holds a few duplicates at most).
+  RadixHeap& heap = heap_;
+  heap.Clear();
   sn[src] = {0.0f, gen};
   prev[src] = kNoSlot;
-  heap.push_back({h(src), src});
+  heap.Push(h(src), src);
+  const uint32_t* offsets = offsets_.data();
+  const Arc* arcs = arcs_.data();
   size_t settled = 0, blocked_seen = 0;
   bool found = false;
   while (!heap.empty()) {
-    std::pop_heap(heap.begin(), heap.end(), greater);
-    const uint32_t u = heap.back().node;
-    heap.pop_back();
+    const uint32_t u = heap.Pop();
     if (sn[u].stamp == gen + 1) continue;  // stale entry
     sn[u].stamp = gen + 1;
     ++settled;
@@ -241,20 +335,21 @@ Result<Path> TopoGraph::ShortestPath(NodeId from, NodeId to, const PlanOptions& 
       break;
     }
     const float du = sn[u].dist;
-    for (uint32_t s = offsets_[u], end = offsets_[u + 1]; s < end; ++s) {
-      if (blocked_[s]) {
+    for (uint32_t s = offsets[u], end = offsets[u + 1]; s < end; ++s) {
+      const Arc a = arcs[s];
+      if (!(a.cost < std::numeric_limits<float>::infinity())) {
         ++blocked_seen;
         continue;
       }
-      const uint32_t v = targets_[s];
-      const float nd = du + costs_[s];
-      SearchNode& sv = sn[v];
+      const float nd = du + a.cost;
+      SearchNode& sv = sn[a.target];
       if (sv.stamp == gen + 1) continue;
       if (sv.stamp != gen || nd < sv.dist) {
+        const float hv = h(a.target);
+        if (!(hv < std::numeric_limits<float>::infinity())) continue;  // cannot reach the goal
         sv = {nd, gen};
-        prev[v] = s;
-        heap.push_back({nd + h(v), v});
-        std::push_heap(heap.begin(), heap.end(), greater);
+        prev[a.target] = s;
+        heap.Push(nd + hv, a.target);
       }
     }
   }

@@ -1,12 +1,14 @@
 // TopoGraph: the topological map in memory — places (nodes) at pose estimates and directed edges
 // carrying the odometry between them — and Dijkstra shortest paths over it.
 //
-// Planning runs on a compact snapshot (CSR: one offsets array, one array of targets, costs and
-// blocked flags per edge) rebuilt lazily after a structural change (node/edge added or removed);
-// blocking or re-costing an edge patches the snapshot in place. The search is a binary heap with
-// lazy deletion (the key stored in the entry) and a per-node generation stamp, so a query touches
-// only the nodes it settles (no O(N) reset) and stops when the goal is settled. By default the
-// search is goal-directed (see PlanOptions) with a potential that provably keeps it exact. A
+// Planning runs on a compact snapshot (CSR: one offsets array and one 8-byte arc {target, cost}
+// per edge, a blocked edge carrying cost +inf) rebuilt lazily after a structural change (node/edge
+// added or removed); blocking or re-costing an edge patches the snapshot in place. The search uses
+// a radix heap (radix_heap.h: monotone keys, lazy deletion) and a per-node generation stamp, so a
+// query touches only the nodes it settles (no O(N) reset), allocates nothing once its buffers
+// have grown, and stops when the goal is settled. Dense positions (uint32, the CSR's own index)
+// are a different type from the storage ids (NodeId, int64) and never leave this class. By default
+// the search is goal-directed (see PlanOptions) with a potential that provably keeps it exact. A
 // blocked edge is simply not relaxed: Dijkstra routes around it or reports that the goal is
 // unreachable.
 //
@@ -24,6 +26,7 @@
 #include <vector>
 
 #include "drivers/base/status.h"
+#include "nav/map/radix_heap.h"
 
 namespace omninav::map {
 
@@ -54,12 +57,22 @@ struct Path {
   size_t settled = 0;  // nodes the search settled (for benchmarks and logs)
 };
 
+// Landmarks for the goal-directed search (ALT: A*, landmarks, triangle inequality): the exact
+// distances from and to a few landmark nodes give, for any v and goal t, the lower bound
+// max_L max(d(v,L) - d(t,L), d(L,t) - d(L,v)) <= d(v,t). Unlike the straight line it knows about
+// walls and corridors, so it settles a small fraction of the nodes the straight line does.
+inline constexpr size_t kPlanLandmarks = 8;
+
 struct PlanOptions {
   // Goal-directed search (A*) with the potential k * straight-line distance to the goal, where
   // k = min over all edges of cost / distance between their end poses. That potential is
   // consistent, so the path is exactly Dijkstra's; it only settles fewer nodes. false: plain
   // Dijkstra (the benchmark reports both).
   bool goal_directed = true;
+  // Also use the landmark bound (max with the straight-line one). The landmark distances are
+  // computed once per snapshot (2 x kPlanLandmarks full searches, ignoring blocked flags so that
+  // blocking or unblocking keeps them valid lower bounds; lowering an edge cost recomputes them).
+  bool landmarks = true;
 };
 
 class TopoGraph {
@@ -107,10 +120,12 @@ class TopoGraph {
 
   // CSR snapshot for planning (positions, not ids).
   bool csr_valid_ = false;
+  struct Arc {
+    uint32_t target;  // dense position
+    float cost;       // +inf while the edge is blocked
+  };
   std::vector<uint32_t> offsets_;    // nodes_.size() + 1
-  std::vector<uint32_t> targets_;    // per CSR slot
-  std::vector<float> costs_;         // per CSR slot
-  std::vector<uint8_t> blocked_;     // per CSR slot
+  std::vector<Arc> arcs_;            // per CSR slot
   std::vector<uint32_t> slot_edge_;  // CSR slot -> index in edges_
   std::vector<uint32_t> edge_slot_;  // index in edges_ -> CSR slot
 
@@ -118,20 +133,25 @@ class TopoGraph {
   std::vector<float> px_, py_;       // node poses by position (for the potential)
   double potential_scale_ = 0;
   void UpdatePotentialScale();
+  void BuildLandmarks();
+  // Distances from `src` to every position over all edges (blocked or not) at their cost,
+  // forward (reverse = false) or against the edge direction.
+  void FullSearch(uint32_t src, bool reverse, std::vector<float>& dist);
+  bool landmarks_valid_ = false;
+  std::vector<uint32_t> rev_offsets_;  // reverse CSR (landmark building only)
+  std::vector<Arc> rev_arcs_;
+  std::vector<float> real_cost_;      // per forward slot, ignoring blocked
+  std::vector<float> landmark_dist_;  // per position: kPlanLandmarks x {d(L, v), d(v, L)}
 
   // Search buffers, reused between queries.
   struct SearchNode {
     float dist = 0;
     uint32_t stamp = 0;  // == generation: reached; == generation + 1: settled
   };
-  struct HeapEntry {
-    float key;
-    uint32_t node;
-  };
   uint32_t generation_ = 0;
   std::vector<SearchNode> search_;
   std::vector<uint32_t> prev_slot_;
-  std::vector<HeapEntry> heap_;
+  RadixHeap heap_;
 };
 
 }  // namespace omninav::map

@@ -112,6 +112,37 @@ TEST(MapFile, CorruptPages) {
       << msg;
 }
 
+TEST(MapFile, DeferredCheckOpensReadOnlyAtOnceAndTheLaterWalkFindsDamage) {
+  TempDir dir;
+  MakeMap(dir.file("m.db"), 30);
+  // Healthy: a deferred read-only open sees the same map; read-write with a deferred check is
+  // refused (writes wait for the page walk).
+  {
+    auto ro =
+        MapStore::Open(dir.file("m.db"), {.read_only = true, .check = IntegrityCheck::kDeferred});
+    ASSERT_TRUE(ro.ok()) << ro.status().ToString();
+    EXPECT_EQ(*ro->CountNodes(), 30);
+    auto rw = MapStore::Open(dir.file("m.db"), {.check = IntegrityCheck::kDeferred});
+    ASSERT_FALSE(rw.ok());
+    EXPECT_EQ(rw.status().code(), EINVAL);
+  }
+  // Damage inside a descriptor blob (an overflow page the header checks never read): the deferred
+  // open still works, the walk it defers reports the damage, and nothing is written.
+  auto bytes = ReadAll(dir.file("m.db"));
+  const size_t last_page = bytes.size() / 4096 - 1;
+  for (size_t i = 0; i < 4; ++i) bytes[last_page * 4096 + i] = 0xFF;  // next-overflow pointer
+  WriteAll(dir.file("m.db"), bytes);
+  const uint64_t before = FileHash(dir.file("m.db"));
+  auto ro =
+      MapStore::Open(dir.file("m.db"), {.read_only = true, .check = IntegrityCheck::kDeferred});
+  ASSERT_TRUE(ro.ok()) << ro.status().ToString();
+  auto walk = InspectMapFile(dir.file("m.db"), IntegrityCheck::kQuick);
+  ASSERT_FALSE(walk.ok());
+  EXPECT_NE(walk.status().message().find("not modified"), std::string::npos)
+      << walk.status().message();
+  EXPECT_EQ(FileHash(dir.file("m.db")), before);
+}
+
 TEST(MapFile, CorruptHeaderPageSize) {
   TempDir dir;
   MakeMap(dir.file("m.db"));

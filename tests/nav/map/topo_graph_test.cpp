@@ -106,6 +106,17 @@ TEST(TopoGraph, MatchesBellmanFordOnRandomGraphs) {
     }
     auto g = TopoGraph::FromParts(nodes, edges);
     ASSERT_TRUE(g.ok());
+    // Odd trials: plan once (landmarks built), then lower costs and unblock edges in place, which
+    // must not leave stale landmark bounds behind (they would overestimate and miss the best path).
+    if (trial % 2 == 1 && !edges.empty()) {
+      (void)g->ShortestPath(nodes[0].id, nodes.back().id);
+      for (size_t k = 0; k < edges.size(); k += 3) {
+        edges[k].cost = edges[k].cost / 4;
+        ASSERT_TRUE(g->SetEdgeCost(edges[k].from, edges[k].to, edges[k].cost).ok());
+        edges[k].blocked = false;
+        ASSERT_TRUE(g->SetEdgeBlocked(edges[k].from, edges[k].to, false).ok());
+      }
+    }
     const NodeId src = nodes[0].id;
     std::map<NodeId, double> d;
     for (auto& nd : nodes) d[nd.id] = std::numeric_limits<double>::infinity();
@@ -121,6 +132,9 @@ TEST(TopoGraph, MatchesBellmanFordOnRandomGraphs) {
       }
       ASSERT_TRUE(p.ok());
       EXPECT_NEAR(p->cost, d[nd.id], 1e-4);
+      auto plain = g->ShortestPath(src, nd.id, {.goal_directed = false});
+      ASSERT_TRUE(plain.ok());
+      EXPECT_NEAR(plain->cost, d[nd.id], 1e-4);
       double sum = 0;
       for (auto& e : p->edges) {
         EXPECT_FALSE(e.blocked);
@@ -136,6 +150,55 @@ TEST(TopoGraph, MatchesBellmanFordOnRandomGraphs) {
 TEST(TopoGraph, FromPartsRejectsBadInput) {
   EXPECT_FALSE(TopoGraph::FromParts({{1, "", {}, 0}, {1, "", {}, 0}}, {}).ok());
   EXPECT_FALSE(TopoGraph::FromParts({{1, "", {}, 0}}, {{1, 2, 0, 0, 0, 1, false}}).ok());
+}
+
+}  // namespace
+}  // namespace omninav::map
+
+namespace omninav::map {
+namespace {
+
+// Dijkstra's use: interleaved pushes never below the last pop; pops come out sorted, and a key
+// pushed a rounding error below the last pop is clamped up instead of breaking the order.
+TEST(RadixHeap, PopsInOrderUnderMonotonePushes) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> step(0.0f, 3.0f);
+  RadixHeap heap;
+  for (int round = 0; round < 3; ++round) {
+    heap.Clear();
+    float last = 0;
+    std::multiset<float> mirror;
+    heap.Push(0.0f, 0);
+    mirror.insert(0.0f);
+    float prev_pop = -1;
+    for (int i = 0; i < 5000; ++i) {
+      if (!heap.empty() && (rng() % 3 == 0 || mirror.size() > 200)) {
+        float key = 0;
+        heap.Pop(&key);
+        EXPECT_GE(key, prev_pop);
+        EXPECT_EQ(key, *mirror.begin());
+        mirror.erase(mirror.begin());
+        prev_pop = last = key;
+      } else {
+        const float k = last + step(rng);
+        heap.Push(k, static_cast<uint32_t>(i));
+        mirror.insert(k);
+      }
+    }
+    while (!heap.empty()) {
+      float key = 0;
+      heap.Pop(&key);
+      EXPECT_EQ(key, *mirror.begin());
+      mirror.erase(mirror.begin());
+    }
+  }
+  heap.Clear();
+  heap.Push(5.0f, 1);
+  float key = 0;
+  EXPECT_EQ(heap.Pop(&key), 1u);
+  heap.Push(4.9999995f, 2);  // below the last pop: clamped
+  EXPECT_EQ(heap.Pop(&key), 2u);
+  EXPECT_EQ(key, 5.0f);
 }
 
 }  // namespace
