@@ -1,6 +1,7 @@
 # storage: SQLite map store (schema + migrations, nodes/edges/metadata, blobs, map files).
 add_library(omninav_storage
   blob_codec.cpp
+  keypoint_reader.cpp
   map_file.cpp
   map_store.cpp
   schema.cpp

@@ -1,5 +1,6 @@
 // `omninav-bench localize --world FILE[,FILE...] [--nodes N] [--queries Q] [--light NAME]
-//  [--query-light NAME] [--db PATH] [--max-features F] [--shortlist K] [--seed S] [--json FILE]`
+//  [--query-light NAME] [--db PATH] [--max-features F] [--shortlist K] [--prefilter P] [--seed S]
+//  [--json FILE]`
 //
 // Localization against a map of N nodes rendered in the simulated worlds.
 //
@@ -48,6 +49,7 @@
 #include "nav/localization/map_index.h"
 #include "nav/vision/feature_extractor.h"
 #include "nav/vision/panorama.h"
+#include "storage/keypoint_reader.h"
 #include "storage/map_store.h"
 
 namespace omninav::bench {
@@ -150,22 +152,23 @@ int Fail(const std::string& msg) {
 int RunLocalize(const std::vector<std::string>& argv) {
   auto args = Args::Parse(argv,
                           {"world", "nodes", "queries", "light", "query-light", "db",
-                           "max-features", "shortlist", "seed", "json"},
+                           "max-features", "shortlist", "prefilter", "seed", "json"},
                           {"verbose"});
   if (!args) return Fail(args.status().message());
   if (!args->has("world")) {
     std::fprintf(stderr,
                  "usage: omninav-bench localize --world FILE[,FILE...] [--nodes N] [--queries Q] "
                  "[--light NAME] [--query-light NAME] [--db PATH] [--max-features F] "
-                 "[--shortlist K] [--seed S] [--json FILE]\n");
+                 "[--shortlist K] [--prefilter P] [--seed S] [--json FILE]\n");
     return 2;
   }
   auto nodes_n = args->integer("nodes", 10000);
   auto queries_n = args->integer("queries", 200);
   auto max_features = args->integer("max-features", 250);
-  auto shortlist = args->integer("shortlist", 12);
+  auto shortlist = args->integer("shortlist", 8);
+  auto prefilter = args->integer("prefilter", 64);
   auto seed = args->integer("seed", 1);
-  for (auto* r : {&nodes_n, &queries_n, &max_features, &shortlist, &seed})
+  for (auto* r : {&nodes_n, &queries_n, &max_features, &shortlist, &prefilter, &seed})
     if (!r->ok()) return Fail(r->status().message());
   if (*nodes_n < 2 || *queries_n < 1 || *max_features < 10 || *shortlist < 1)
     return Fail("--nodes >= 2, --queries >= 1, --max-features >= 10, --shortlist >= 1");
@@ -274,14 +277,16 @@ int RunLocalize(const std::vector<std::string>& argv) {
       db_path, {.read_only = true, .check = storage::IntegrityCheck::kDeferred});
   if (!store) return Fail(store.status().message());
   const double inspect_open_ms = MsSince(t_open);
-  auto reader = storage::MapStore::Open(
-      db_path, {.read_only = true, .check = storage::IntegrityCheck::kDeferred});
-  if (!reader) return Fail(reader.status().message());
   const auto t_load = Clock::now();
   localization::LocalizerOptions lo;
   lo.shortlist_size = static_cast<size_t>(*shortlist);
+  lo.prefilter_size = static_cast<size_t>(*prefilter);
+  auto keypoints = storage::KeypointReader::Create(*store);
+  if (!keypoints) return Fail(keypoints.status().message());
+  localization::KeypointProvider keypoint_provider = nullptr;
+  if (*prefilter > 0) keypoint_provider = [&](int64_t id) { return keypoints->Read(id); };
   auto loc = localization::LoadLocalizer(
-      *store, [&](int64_t id) { return reader->GetFeatures(id); }, lo);
+      *store, [&](int64_t id) { return store->GetFeatures(id); }, lo, keypoint_provider);
   if (!loc) return Fail(loc.status().message());
   const double load_ms = MsSince(t_load);
   const double open_ms = MsSince(t_open);
@@ -383,6 +388,7 @@ int RunLocalize(const std::vector<std::string>& argv) {
                         {"accepted", accepted / nq},
                         {"wrong_accepted", wrong_accepted},
                         {"shortlist", *shortlist},
+                        {"prefilter", *prefilter},
                         {"features_per_query", features_sum / nq},
                         {"open_ready_ms", open_ms},
                         {"open_inspect_ms", inspect_open_ms},

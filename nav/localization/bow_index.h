@@ -33,6 +33,15 @@ class BowIndex {
 
   // The `k` best nodes for the query's words, best first (fewer if fewer share any word).
   std::vector<ShortlistEntry> Query(const std::vector<uint32_t>& words, size_t k);
+  // Builds the weights now instead of on the next Query (a map that opens "ready" is ready).
+  void Prepare() {
+    if (dirty_) Rebuild();
+  }
+  // The node's words in feature order (as added), or nullptr.
+  const std::vector<uint32_t>* NodeWords(int64_t node) const {
+    auto it = node_words_.find(node);
+    return it == node_words_.end() ? nullptr : &it->second;
+  }
 
  private:
   void Rebuild();

@@ -32,15 +32,18 @@ size_t CountSameElevation(const FeatureSet& current, const FeatureSet& reference
 
 }  // namespace
 
-Localizer::Localizer(VocabularyTree vocabulary, FeatureProvider provider, LocalizerOptions options)
+Localizer::Localizer(VocabularyTree vocabulary, FeatureProvider provider, LocalizerOptions options,
+                     KeypointProvider keypoints)
     : vocabulary_(std::move(vocabulary)),
       provider_(std::move(provider)),
       options_(std::move(options)),
-      index_(vocabulary_.num_words()) {}
+      index_(vocabulary_.num_words()),
+      keypoint_provider_(std::move(keypoints)) {}
 
 std::vector<uint32_t> Localizer::AddNode(int64_t node, const FeatureSet& features) {
   std::vector<uint32_t> words = vocabulary_.QuantizeAll(features.descriptors);
   index_.Add(node, words);
+  geometry_.erase(node);
   if (auto it = cache_.find(node); it != cache_.end()) {
     lru_.erase(it->second);
     cache_.erase(it);
@@ -54,6 +57,7 @@ void Localizer::AddNodeWords(int64_t node, const std::vector<uint32_t>& words) {
 
 void Localizer::RemoveNode(int64_t node) {
   index_.Remove(node);
+  geometry_.erase(node);
   if (auto it = cache_.find(node); it != cache_.end()) {
     lru_.erase(it->second);
     cache_.erase(it);
@@ -76,6 +80,86 @@ Result<const FeatureSet*> Localizer::Fetch(int64_t node) {
   return &lru_.front().second;
 }
 
+Result<const Localizer::NodeGeometry*> Localizer::FetchGeometry(int64_t node) {
+  if (auto it = geometry_.find(node); it != geometry_.end()) return &it->second;
+  auto kp = keypoint_provider_(node);
+  if (!kp) return kp.take_status();
+  if (geometry_.size() >= std::max<size_t>(1, options_.keypoint_cache_nodes)) geometry_.clear();
+  NodeGeometry& g = geometry_[node];
+  g.bearing_rad.reserve(kp->size());
+  g.elevation_rad.reserve(kp->size());
+  for (const Feature& f : *kp) {
+    g.bearing_rad.push_back(f.bearing_rad);
+    g.elevation_rad.push_back(f.elevation_rad);
+  }
+  return &g;
+}
+
+Result<std::vector<ShortlistEntry>> Localizer::VerifyWords(const FeatureSet& current,
+                                                           const std::vector<uint32_t>& words,
+                                                           std::vector<ShortlistEntry> candidates,
+                                                           size_t keep) {
+  // The query's features sorted by word, to find a node feature's partners by binary search.
+  std::vector<std::pair<uint32_t, uint32_t>> by_word;  // (word, query feature)
+  by_word.reserve(words.size());
+  for (uint32_t i = 0; i < words.size(); ++i) by_word.push_back({words[i], i});
+  std::sort(by_word.begin(), by_word.end());
+  const double window = options_.rejection.max_bearing_residual_rad;
+  const double max_de = options_.max_elevation_residual_rad;
+  struct Scored {
+    ShortlistEntry entry;
+    double score;
+    size_t order;
+  };
+  std::vector<Scored> scored;
+  std::vector<double> diffs;
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    const std::vector<uint32_t>* node_words = index_.NodeWords(candidates[c].node);
+    auto geo = FetchGeometry(candidates[c].node);
+    if (!geo)
+      return Status(geo.status().code(), "localize: node " + std::to_string(candidates[c].node) +
+                                             ": " + geo.status().message());
+    const NodeGeometry& g = **geo;
+    double score = 0;
+    if (node_words && node_words->size() == g.bearing_rad.size() && !node_words->empty()) {
+      diffs.clear();
+      for (size_t j = 0; j < node_words->size(); ++j) {
+        auto it = std::lower_bound(by_word.begin(), by_word.end(),
+                                   std::pair<uint32_t, uint32_t>{(*node_words)[j], 0});
+        for (; it != by_word.end() && it->first == (*node_words)[j]; ++it) {
+          const Feature& q = current.features[it->second];
+          if (std::abs(static_cast<double>(q.elevation_rad) -
+                       static_cast<double>(g.elevation_rad[j])) > max_de)
+            continue;
+          diffs.push_back(
+              WrapPi(static_cast<double>(q.bearing_rad) - static_cast<double>(g.bearing_rad[j])));
+        }
+      }
+      // Largest set of pairs within one rotation window (on the circle: sorted, doubled).
+      std::sort(diffs.begin(), diffs.end());
+      const size_t n = diffs.size();
+      size_t best = 0;
+      for (size_t a = 0, b = 0; a < n; ++a) {
+        if (b < a) b = a;
+        while (b + 1 < a + n) {
+          const size_t nb = b + 1;
+          const double d = nb < n ? diffs[nb] : diffs[nb - n] + kTwoPi;
+          if (d - diffs[a] > 2 * window) break;
+          b = nb;
+        }
+        best = std::max(best, b - a + 1);
+      }
+      score = static_cast<double>(best) / static_cast<double>(node_words->size());
+    }
+    scored.push_back({candidates[c], score, c});
+  }
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const Scored& a, const Scored& b) { return a.score > b.score; });
+  std::vector<ShortlistEntry> out;
+  for (size_t i = 0; i < scored.size() && i < keep; ++i) out.push_back(scored[i].entry);
+  return out;
+}
+
 Result<LocalizationResult> Localizer::Localize(const FeatureSet& current) {
   if (current.descriptors.rows != static_cast<int>(current.features.size()) ||
       (!current.empty() &&
@@ -94,11 +178,21 @@ Result<LocalizationResult> Localizer::Localize(const FeatureSet& current) {
   const std::vector<uint32_t> words = vocabulary_.QuantizeAll(current.descriptors);
   r.quantize_ms = MsSince(t0);
   t0 = std::chrono::steady_clock::now();
-  const std::vector<ShortlistEntry> shortlist = index_.Query(words, options_.shortlist_size);
+  const bool verify_words = keypoint_provider_ != nullptr;
+  std::vector<ShortlistEntry> shortlist =
+      index_.Query(words, verify_words ? std::max(options_.prefilter_size, options_.shortlist_size)
+                                       : options_.shortlist_size);
   r.shortlist_ms = MsSince(t0);
   if (shortlist.empty()) {
     r.reason = "no stored node shares a visual word with the current view";
     return r;
+  }
+  if (verify_words) {
+    t0 = std::chrono::steady_clock::now();
+    auto verified = VerifyWords(current, words, std::move(shortlist), options_.shortlist_size);
+    if (!verified) return verified.take_status();
+    shortlist = std::move(*verified);
+    r.verify_words_ms = MsSince(t0);
   }
   for (const ShortlistEntry& s : shortlist) {
     t0 = std::chrono::steady_clock::now();

@@ -1,7 +1,13 @@
 // Localizer: which map node is the robot at? The paper's rule on top of an index that scales.
 //
 // 1. Quantize the current view's SIFT descriptors with the map's VocabularyTree.
-// 2. Shortlist the `shortlist_size` nodes with the highest tf-idf similarity (BowIndex).
+// 2. Take the `prefilter_size` nodes with the highest tf-idf similarity (BowIndex) and re-rank
+//    them by word-level place verification (below): feature pairs that share a visual word and
+//    agree on one rotation and on elevation, counted against the node's features. Keep the best
+//    `shortlist_size`. In a dense map (nodes 0.2-0.4 m apart) a dozen neighbours look alike to
+//    tf-idf and the node the robot stands at is often not among the top 12 by similarity alone,
+//    but it is the one with the most geometrically consistent words. This needs only the nodes'
+//    keypoint geometry (a KeypointProvider, ~1 KB per node, cached), not their descriptors.
 // 3. Match the current features exactly against each shortlisted node (nav/vision: L2 nearest
 //    neighbour, Lowe ratio, cross-check), verify the matches as views from the same place (below)
 //    and compute the matching ratio r = positive matches / the node's feature count (vision's
@@ -48,9 +54,13 @@
 namespace omninav::localization {
 
 using FeatureProvider = std::function<Result<FeatureSet>(int64_t node)>;
+// A node's keypoints only (bearing, elevation ...), in feature order (MapStore::GetKeypoints).
+using KeypointProvider = std::function<Result<std::vector<Feature>>(int64_t node)>;
 
 struct LocalizerOptions {
-  size_t shortlist_size = 12;
+  size_t prefilter_size = 64;  // tf-idf candidates re-ranked by word-level verification
+  size_t shortlist_size = 8;   // of those, matched exactly
+  size_t keypoint_cache_nodes = 20000;
   double accept_ratio = 0.7;      // r_second / r_best must not exceed this (paper)
   int min_positive_matches = 12;  // below this the best node is not trusted either
   size_t feature_cache_nodes = 128;
@@ -79,12 +89,14 @@ struct LocalizationResult {
   std::vector<Candidate> candidates;  // ranked by ratio, best first
   std::string reason;
   // Where the time went, ms.
-  double quantize_ms = 0, shortlist_ms = 0, fetch_ms = 0, match_ms = 0;
+  double quantize_ms = 0, shortlist_ms = 0, verify_words_ms = 0, fetch_ms = 0, match_ms = 0;
 };
 
 class Localizer {
  public:
-  Localizer(VocabularyTree vocabulary, FeatureProvider provider, LocalizerOptions options = {});
+  // Without a KeypointProvider the word-level re-ranking is skipped (tf-idf order only).
+  Localizer(VocabularyTree vocabulary, FeatureProvider provider, LocalizerOptions options = {},
+            KeypointProvider keypoints = nullptr);
 
   // Indexes a node from its features (returns the words, for MapStore::PutNodeWords).
   std::vector<uint32_t> AddNode(int64_t node, const FeatureSet& features);
@@ -92,6 +104,8 @@ class Localizer {
   void AddNodeWords(int64_t node, const std::vector<uint32_t>& words);
   void RemoveNode(int64_t node);
   size_t size() const { return index_.size(); }
+  // Builds the index weights now (otherwise the first Localize does).
+  void Prepare() { index_.Prepare(); }
 
   // EINVAL for a malformed FeatureSet; otherwise a result (accepted or not, with the reason).
   Result<LocalizationResult> Localize(const FeatureSet& current);
@@ -101,11 +115,22 @@ class Localizer {
 
  private:
   Result<const FeatureSet*> Fetch(int64_t node);
+  struct NodeGeometry {
+    std::vector<float> bearing_rad, elevation_rad;
+  };
+  Result<const NodeGeometry*> FetchGeometry(int64_t node);
+  // Re-ranks `candidates` (tf-idf order) by word-level place verification, keeps `keep`.
+  Result<std::vector<ShortlistEntry>> VerifyWords(const FeatureSet& current,
+                                                  const std::vector<uint32_t>& words,
+                                                  std::vector<ShortlistEntry> candidates,
+                                                  size_t keep);
 
   VocabularyTree vocabulary_;
   FeatureProvider provider_;
   LocalizerOptions options_;
   BowIndex index_;
+  KeypointProvider keypoint_provider_;
+  std::unordered_map<int64_t, NodeGeometry> geometry_;
   std::list<std::pair<int64_t, FeatureSet>> lru_;
   std::unordered_map<int64_t, std::list<std::pair<int64_t, FeatureSet>>::iterator> cache_;
 };

@@ -77,7 +77,7 @@ Result<MapIndexReport> BuildMapIndex(storage::MapStore& store, const MapIndexOpt
 }
 
 Result<Localizer> LoadLocalizer(storage::MapStore& store, FeatureProvider provider,
-                                const LocalizerOptions& options) {
+                                const LocalizerOptions& options, KeypointProvider keypoints) {
   auto blob = store.GetIndexBlob(kVocabularyName);
   if (!blob) return blob.take_status();
   if (!blob->has_value())
@@ -90,7 +90,7 @@ Result<Localizer> LoadLocalizer(storage::MapStore& store, FeatureProvider provid
   if (!words) return words.take_status();
   auto missing = store.NodesMissingWords(kVocabularyName);
   if (!missing) return missing.take_status();
-  Localizer loc(std::move(*vocab), std::move(provider), options);
+  Localizer loc(std::move(*vocab), std::move(provider), options, std::move(keypoints));
   for (const auto& [id, w] : *words) loc.AddNodeWords(id, w);
   std::vector<std::pair<int64_t, std::vector<uint32_t>>> fresh;
   for (int64_t id : *missing) {
@@ -101,6 +101,7 @@ Result<Localizer> LoadLocalizer(storage::MapStore& store, FeatureProvider provid
   if (!fresh.empty() && !store.read_only()) {
     if (Status s = store.PutNodeWordsBatch(kVocabularyName, fresh); !s.ok()) return s;
   }
+  loc.Prepare();
   return loc;
 }
 

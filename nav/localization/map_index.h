@@ -34,8 +34,11 @@ struct MapIndexReport {
 
 Result<MapIndexReport> BuildMapIndex(storage::MapStore& store, const MapIndexOptions& options = {});
 
-// `provider` fetches a node's features at query time (e.g. from a second, read-only MapStore).
+// `provider` fetches a node's features at query time (e.g. from a second, read-only MapStore),
+// `keypoints` its keypoints only (MapStore::GetKeypoints; nullptr: no word-level re-ranking).
+// The index weights are built before it returns: the localizer is ready for its first query.
 Result<Localizer> LoadLocalizer(storage::MapStore& store, FeatureProvider provider,
-                                const LocalizerOptions& options = {});
+                                const LocalizerOptions& options = {},
+                                KeypointProvider keypoints = nullptr);
 
 }  // namespace omninav::localization

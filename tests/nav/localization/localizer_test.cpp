@@ -82,7 +82,15 @@ class LocalizerTest : public ::testing::Test {
     ASSERT_TRUE(v.ok()) << v.status().ToString();
     vocab_ = std::move(*v);
   }
-  Localizer Make(LocalizerOptions o = {}) {
+  Localizer Make(LocalizerOptions o = {}, bool verify_words = false) {
+    KeypointProvider keypoints = nullptr;
+    if (verify_words) {
+      keypoints = [this](int64_t id) -> Result<std::vector<Feature>> {
+        auto it = places_.find(static_cast<uint32_t>(id));
+        if (it == places_.end()) return Status(ENOENT, "no node");
+        return it->second.features;
+      };
+    }
     Localizer loc(
         vocab_,
         [this](int64_t id) -> Result<FeatureSet> {
@@ -91,7 +99,7 @@ class LocalizerTest : public ::testing::Test {
           if (it == places_.end()) return Status(ENOENT, "no node");
           return it->second;
         },
-        o);
+        o, keypoints);
     for (auto& [id, p] : places_) loc.AddNode(id, p);
     return loc;
   }
@@ -129,6 +137,39 @@ TEST_F(LocalizerTest, TwoIdenticalPlacesAreAmbiguousNotGuessed) {
   std::set<int64_t> top2 = {r->candidates[0].node, r->candidates[1].node};
   EXPECT_EQ(top2, (std::set<int64_t>{5, 61}));
   EXPECT_GT(r->second_over_best, 0.7);
+}
+
+// Look-alikes: nodes that see the same landmarks (identical descriptors, so tf-idf cannot tell
+// them apart and ranks them first by id) from a few tenths of a metre away (each bearing moved by
+// 5-20 deg of parallax). Word-level verification must bring the node the robot is at into an
+// exact-matching shortlist of one; tf-idf order alone does not.
+TEST_F(LocalizerTest, WordVerificationFindsThePlaceAmongLookAlikes) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> parallax(0.09f, 0.35f);
+  for (uint32_t id = 1; id <= 4; ++id) {
+    FeatureSet fs = places_[40];
+    for (Feature& f : fs.features)
+      f.bearing_rad = static_cast<float>(
+          WrapPi(static_cast<double>(f.bearing_rad + (rng() % 2 ? 1.f : -1.f) * parallax(rng))));
+    places_[id] = fs;
+  }
+  LocalizerOptions o;
+  o.shortlist_size = 1;
+  o.prefilter_size = 10;
+  const FeatureSet query = SeenAgain(places_[40], 77, -0.8f);
+  Localizer plain = Make(o);
+  auto r0 = plain.Localize(query);
+  ASSERT_TRUE(r0.ok());
+  ASSERT_EQ(r0->candidates.size(), 1u);
+  EXPECT_NE(r0->candidates[0].node, 40);  // a look-alike took the only slot
+  Localizer verified = Make(o, true);
+  auto r = verified.Localize(query);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->candidates.size(), 1u);
+  EXPECT_EQ(r->candidates[0].node, 40);
+  EXPECT_TRUE(r->accepted) << r->reason;
+  EXPECT_EQ(r->node, 40);
+  EXPECT_NEAR(r->rotation_rad, -0.8, 0.05);
 }
 
 TEST_F(LocalizerTest, AnUnknownPlaceIsNotAccepted) {
