@@ -13,14 +13,22 @@ target_link_libraries(omninav_roam
   PRIVATE omninav_opencv_vision)
 omninav_target_defaults(omninav_roam)
 
+# The grid database of `bench homing` (render or read a Vardy-layout set; tests/nav/homing).
+add_library(omninav_homing_grid homing_grid.cpp)
+target_include_directories(omninav_homing_grid PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omninav_homing_grid
+  PUBLIC omninav_base omninav_sim_world omninav_vision omninav_homing
+  PRIVATE omninav_opencv_vision)
+omninav_target_defaults(omninav_homing_grid)
+
 add_executable(omninav-bench
   main.cpp
   bench_micro.cpp
   bench_render.cpp
   bench_homing.cpp
-  homing_grid.cpp
   homing_plots.cpp
   homing_fig6.cpp
+  vision_flags.cpp
   bench_pipeline.cpp
   bench_roam.cpp
   bench_faults.cpp
@@ -33,7 +41,7 @@ target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchm
 omninav_target_defaults(omninav-bench)
 install(TARGETS omninav-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
-target_link_libraries(omninav-bench PRIVATE omninav_homing omninav_vision)
+target_link_libraries(omninav-bench PRIVATE omninav_homing omninav_vision omninav_homing_grid)
 # mission: teach-and-roam and the fault scenarios (bench_roam.cpp, bench_faults.cpp).
 target_link_libraries(omninav-bench PRIVATE omninav_roam)
 target_link_libraries(omninav-bench PRIVATE omninav_v4l2)

@@ -29,6 +29,7 @@
 #include "daemon/bench/homing_fig6.h"
 #include "daemon/bench/homing_grid.h"
 #include "daemon/bench/homing_plots.h"
+#include "daemon/bench/vision_flags.h"
 #include "drivers/sim/world.h"
 #include "nav/vision/angles.h"
 
@@ -198,12 +199,12 @@ int Usage() {
 }
 
 int RunHoming(const std::vector<std::string>& argv) {
-  auto args = Args::Parse(
-      argv,
-      {"world",     "origin", "grid-heading",  "ref",     "grid",          "spacing",  "method",
-       "weighting", "light",  "current-light", "people",  "ref-people",    "seed",     "variant",
-       "threads",   "json",   "out",           "dataset", "write-dataset", "ref-sweep"},
-      {"roll", "no-fig6", "help"});
+  std::set<std::string> value_flags = {
+      "world",     "origin", "grid-heading",  "ref",     "grid",          "spacing",  "method",
+      "weighting", "light",  "current-light", "people",  "ref-people",    "seed",     "variant",
+      "threads",   "json",   "out",           "dataset", "write-dataset", "ref-sweep"};
+  value_flags.merge(VisionValueFlags());
+  auto args = Args::Parse(argv, value_flags, {"roll", "no-fig6", "help"});
   if (!args.ok()) {
     std::fprintf(stderr, "homing: %s\n", args.status().message().c_str());
     return Usage();
@@ -255,6 +256,8 @@ int RunHoming(const std::vector<std::string>& argv) {
     cfg.options.scale.weighting = ScaleWeighting::kDifference;
   else
     return fail(Status::Invalid("--weighting must be sign, log or diff"));
+  if (Status st = ApplyVisionFlags(*args, cfg.options); !st.ok()) return fail(st);
+  std::printf("vision: %s\n", DescribeVision(cfg.options).c_str());
 
   json out_runs = json::array();
   const bool dataset = args->has("dataset");
@@ -377,6 +380,7 @@ int RunHoming(const std::vector<std::string>& argv) {
   }
 
   json out;
+  out["vision"] = DescribeVision(cfg.options);
   if (!out_runs.empty()) {
     // The top level repeats the first run's better method (lower AAE).
     json best = out_runs[0];

@@ -18,6 +18,7 @@
 
 #include "daemon/bench/args.h"
 #include "daemon/bench/bench_command.h"
+#include "daemon/bench/vision_flags.h"
 #include "drivers/sim/omni_renderer.h"
 #include "drivers/sim/world.h"
 #include "nav/homing/visual_homing.h"
@@ -74,8 +75,11 @@ std::vector<sim::Pose2D> RoutePoses(const sim::World& w, double step_m, int coun
 }
 
 int RunPipeline(const std::vector<std::string>& argv) {
-  auto args = Args::Parse(argv, {"world", "frames", "threads", "json", "octave-layers", "contrast",
-                                 "detection-scale", "band", "width", "height"});
+  std::set<std::string> value_flags = {"world",         "frames",   "threads",         "json",
+                                       "octave-layers", "contrast", "detection-scale", "band",
+                                       "width",         "height"};
+  value_flags.merge(VisionValueFlags());
+  auto args = Args::Parse(argv, value_flags);
   auto fail = [](const std::string& m) {
     std::fprintf(stderr, "pipeline: %s\n", m.c_str());
     return 2;
@@ -107,6 +111,7 @@ int RunPipeline(const std::vector<std::string>& argv) {
   o.features.detection_scale = *dscale;
   o.features.band_min_elevation_rad = (*band)[0];
   o.features.band_max_elevation_rad = (*band)[1];
+  if (Status s = ApplyVisionFlags(*args, o); !s.ok()) return fail(s.message());
   cv::setNumThreads(static_cast<int>(std::clamp(*threads, 1L, 16L)));
 
   const OmniCalibration calib;
@@ -183,6 +188,7 @@ int RunPipeline(const std::vector<std::string>& argv) {
       {"contrast_threshold", o.features.contrast_threshold},
       {"detection_scale", o.features.detection_scale},
       {"band_rad", {o.features.band_min_elevation_rad, o.features.band_max_elevation_rad}},
+      {"vision", DescribeVision(o)},
       {"total_ms_p50", Percentile(total, 0.5)},
       {"total_ms_p99", Percentile(total, 0.99)},
       {"total_cpu_ms_p50", Percentile(total_cpu, 0.5)},
@@ -196,6 +202,7 @@ int RunPipeline(const std::vector<std::string>& argv) {
       cv::getNumThreads(), o.features.octave_layers, o.features.contrast_threshold,
       o.features.detection_scale, o.features.band_min_elevation_rad,
       o.features.band_max_elevation_rad);
+  std::printf("  vision: %s\n", DescribeVision(o).c_str());
   for (const auto& [name, v] : ms) {
     const auto& c = cpu[name];
     j["stages"][name] = {{"p50", Percentile(v, 0.5)},

@@ -221,6 +221,9 @@ Result<GridViews> ReadDataset(const std::string& dir, const PanoramaGeometry& ge
     std::smatch m;
     const std::string fname = e.path().filename().string();
     if (!std::regex_match(fname, m, name)) continue;
+    // At most 3 digits before converting: std::stoi would throw on a 20-digit name.
+    if (m[1].length() > 3 || m[2].length() > 3)
+      return Status::Invalid("dataset: grid index too large in " + fname);
     const int x = std::stoi(m[1]), y = std::stoi(m[2]);
     if (x > 200 || y > 200) return Status::Invalid("dataset: grid index too large in " + fname);
     files.emplace_back(x, y, e.path());

@@ -14,7 +14,8 @@ Result<HomeVector> IbvsHoming(std::span<const Correspondence> pairs, const IbvsO
   if (!(options.assumed_range_m > 0) || !(options.gain > 0) || !(options.max_abs_log2_ratio > 0) ||
       !(options.scale_row_weight >= 0) || !(options.bearing_row_weight >= 0) ||
       options.scale_row_weight + options.bearing_row_weight <= 0 ||
-      !std::isfinite(rotation_prior_rad))
+      !std::isfinite(rotation_prior_rad) || options.robust_iterations < 0 ||
+      !(options.robust_bearing_rad > 0) || !(options.robust_log_scale > 0))
     return Status::Invalid("ibvs: range, gain and clamp must be positive, weights >= 0");
   std::vector<const Correspondence*> usable;
   usable.reserve(pairs.size());
@@ -41,9 +42,26 @@ Result<HomeVector> IbvsHoming(std::span<const Correspondence> pairs, const IbvsO
     L.row(r + 1) << wb * sb * inv_d, -wb * cb * inv_d, -wb;
     e(r + 1) = wb * WrapPi(p.bearing_rad - p.ref_bearing_rad + rotation_prior_rad);
   }
-  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(L);
-  const Eigen::Vector3d x = cod.solve(e);
+  Eigen::Vector3d x = Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(L).solve(e);
   if (!x.allFinite()) return Status(EDOM, "ibvs: interaction matrix solve gave non-finite values");
+  // IRLS: rows scaled by sqrt(w) so the weighted normal equations are those of the scaled system.
+  Eigen::VectorXd sw = Eigen::VectorXd::Ones(2 * static_cast<Eigen::Index>(n));
+  for (int it = 0; it < options.robust_iterations; ++it) {
+    const Eigen::VectorXd r = L * x - e;
+    for (Eigen::Index k = 0; k < r.size(); ++k) {
+      // Residuals are compared unweighted by the row weights (ws, wb scale both r and c).
+      const double row_w = (k % 2 == 0) ? ws : wb;
+      const double c_k = (k % 2 == 0 ? options.robust_log_scale : options.robust_bearing_rad);
+      const double u = row_w > 0 ? r(k) / (row_w * c_k) : 0.0;
+      sw(k) = std::sqrt(1.0 / (1.0 + u * u));
+    }
+    const Eigen::MatrixXd Lw = sw.asDiagonal() * L;
+    const Eigen::VectorXd ew = sw.asDiagonal() * e;
+    const Eigen::Vector3d next =
+        Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(Lw).solve(ew);
+    if (!next.allFinite()) break;  // keep the last finite solve
+    x = next;
+  }
 
   HomeVector h;
   h.vx = -options.gain * x(0);
@@ -52,9 +70,11 @@ Result<HomeVector> IbvsHoming(std::span<const Correspondence> pairs, const IbvsO
   // (CCW) beyond the prior.
   h.rotation_rad = WrapPi(rotation_prior_rad + x(2));
   h.correspondences = n;
-  const double e_norm = e.norm();
+  const Eigen::VectorXd ew = sw.asDiagonal() * e;
+  const double e_norm = ew.norm();
   const double explained =
-      e_norm > 1e-12 ? std::clamp(1.0 - (L * x - e).norm() / e_norm, 0.0, 1.0) : 1.0;
+      e_norm > 1e-12 ? std::clamp(1.0 - (sw.asDiagonal() * (L * x) - ew).norm() / e_norm, 0.0, 1.0)
+                     : 1.0;
   h.confidence = SupportFactor(n) * explained;
   return h;
 }

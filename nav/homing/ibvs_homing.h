@@ -15,7 +15,7 @@
 // error so the linearisation holds after a large turn; the returned rotation_rad is the prior
 // plus the residual rotation the solve finds.
 //
-// Confidence = support (n / 40, capped) x share of the error the 3-DOF motion explains.
+// Confidence = support (n / 40, capped) x share of the (weighted) error the 3-DOF motion explains.
 //
 // Thread-safety: pure function; any thread.
 #pragma once
@@ -35,6 +35,14 @@ struct IbvsOptions {
   double max_abs_log2_ratio = 1.0;
   double gain = 1.0;
   size_t min_correspondences = 3;
+  // Robust solve: iteratively reweighted least squares with Cauchy weights 1 / (1 + (r / c)^2)
+  // per row, c = robust_bearing_rad for bearing rows and robust_log_scale for scale rows. The
+  // geometric rejection keeps every match within its parallax window, so a wrong match can still
+  // sit 40 deg off; least squares would let it pull the vector, the reweighting fades it. 0 = plain
+  // least squares.
+  int robust_iterations = 0;
+  double robust_bearing_rad = 0.10;
+  double robust_log_scale = 0.30;
 };
 
 // Fewer than min_correspondences usable pairs -> ENODATA; bad options -> EINVAL.

@@ -6,6 +6,40 @@
 #include <cmath>
 
 namespace omninav {
+namespace {
+
+// 1st and 99th intensity percentiles of an 8-bit image.
+void Percentiles(const cv::Mat& img, int& lo, int& hi) {
+  int hist[256] = {};
+  for (int y = 0; y < img.rows; ++y) {
+    const uchar* row = img.ptr<uchar>(y);
+    for (int x = 0; x < img.cols; ++x) ++hist[row[x]];
+  }
+  const long total = static_cast<long>(img.rows) * img.cols;
+  long acc = 0;
+  lo = 0;
+  hi = 255;
+  for (int v = 0; v < 256; ++v) {
+    acc += hist[v];
+    if (acc <= total / 100) lo = v;
+    if (acc < total - total / 100) hi = v + 1;
+  }
+  hi = std::min(hi, 255);
+}
+
+// In place: each row L1-normalised, then square-rooted (RootSIFT).
+void RootSift(cv::Mat& descriptors) {
+  for (int r = 0; r < descriptors.rows; ++r) {
+    float* d = descriptors.ptr<float>(r);
+    double sum = 0;
+    for (int c = 0; c < descriptors.cols; ++c) sum += std::abs(static_cast<double>(d[c]));
+    if (!(sum > 0)) continue;  // an all-zero descriptor stays zero
+    for (int c = 0; c < descriptors.cols; ++c)
+      d[c] = static_cast<float>(std::sqrt(std::abs(static_cast<double>(d[c])) / sum));
+  }
+}
+
+}  // namespace
 
 Status FeatureOptions::Validate() const {
   if (max_features < 0) return Status::Invalid("features: max_features must be >= 0");
@@ -18,6 +52,8 @@ Status FeatureOptions::Validate() const {
   if (wrap_margin_px < 0) return Status::Invalid("features: wrap_margin_px must be >= 0");
   if (!(detection_scale > 0 && detection_scale <= 1))
     return Status::Invalid("features: detection_scale must be in (0, 1]");
+  if (contrast == Contrast::kClahe && (!(clahe_clip_limit > 0) || clahe_tile_px < 8))
+    return Status::Invalid("features: CLAHE needs clip_limit > 0 and tiles >= 8 px");
   return Status::Ok();
 }
 
@@ -28,7 +64,34 @@ Result<FeatureExtractor> FeatureExtractor::Create(const FeatureOptions& options)
   f.sift_ = cv::SIFT::create(options.max_features, options.octave_layers,
                              options.contrast_threshold, options.edge_threshold, options.sigma);
   if (f.sift_.empty()) return Status::Invalid("features: cv::SIFT::create failed");
+  if (options.contrast == FeatureOptions::Contrast::kClahe)
+    f.clahe_ = cv::createCLAHE(options.clahe_clip_limit);
   return f;
+}
+
+void FeatureExtractor::NormalizeContrast(const cv::Mat& band, cv::Mat& padded) {
+  switch (options_.contrast) {
+    case FeatureOptions::Contrast::kNone:
+      return;
+    case FeatureOptions::Contrast::kStretch: {
+      int lo = 0, hi = 255;
+      Percentiles(band, lo, hi);
+      if (hi - lo >= 4) padded.convertTo(padded, CV_8U, 255.0 / (hi - lo), -255.0 * lo / (hi - lo));
+      return;
+    }
+    case FeatureOptions::Contrast::kClahe: {
+      // On the padded band, so the seam's padding sees the same tiles as a feature inside.
+      const int tx = std::max(1, static_cast<int>(std::lround(static_cast<double>(padded.cols) /
+                                                              options_.clahe_tile_px)));
+      const int ty = std::max(1, static_cast<int>(std::lround(static_cast<double>(padded.rows) /
+                                                              options_.clahe_tile_px)));
+      clahe_->setTilesGridSize(cv::Size(tx, ty));
+      cv::Mat eq;
+      clahe_->apply(padded, eq);
+      padded = eq;
+      return;
+    }
+  }
 }
 
 Result<FeatureSet> FeatureExtractor::Extract(const cv::Mat& panorama,
@@ -61,23 +124,7 @@ Result<FeatureSet> FeatureExtractor::Extract(const cv::Mat& panorama,
     band.colRange(w - m, w).copyTo(padded.colRange(0, m));
     band.colRange(0, m).copyTo(padded.colRange(m + w, 2 * m + w));
   }
-  if (options_.normalize_contrast) {
-    int hist[256] = {};
-    for (int y = 0; y < band.rows; ++y) {
-      const uchar* row = band.ptr<uchar>(y);
-      for (int x = 0; x < band.cols; ++x) ++hist[row[x]];
-    }
-    const long total = static_cast<long>(band.rows) * band.cols;
-    long acc = 0;
-    int lo = 0, hi = 255;
-    for (int v = 0; v < 256; ++v) {
-      acc += hist[v];
-      if (acc <= total / 100) lo = v;
-      if (acc < total - total / 100) hi = v + 1;
-    }
-    hi = std::min(hi, 255);
-    if (hi - lo >= 4) padded.convertTo(padded, CV_8U, 255.0 / (hi - lo), -255.0 * lo / (hi - lo));
-  }
+  NormalizeContrast(band, padded);
   cv::Mat input = padded;
   const double k = options_.detection_scale;
   if (k < 1.0) cv::resize(padded, input, cv::Size(), k, k, cv::INTER_AREA);
@@ -116,6 +163,7 @@ Result<FeatureSet> FeatureExtractor::Extract(const cv::Mat& panorama,
   out.descriptors = cv::Mat(static_cast<int>(keep.size()), 128, CV_32F);
   for (size_t r = 0; r < keep.size(); ++r)
     descriptors.row(keep[r]).copyTo(out.descriptors.row(static_cast<int>(r)));
+  if (options_.root_sift) RootSift(out.descriptors);
   return out;
 }
 

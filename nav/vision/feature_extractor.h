@@ -17,6 +17,7 @@
 
 #include <opencv2/core/mat.hpp>
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "drivers/base/status.h"
 #include "nav/vision/feature_set.h"
@@ -35,10 +36,22 @@ struct FeatureOptions {
   int wrap_margin_px = 16;
   double detection_scale = 1.0;  // (0, 1]
   double min_size_px = 0.0;      // drop keypoints smaller than this (in panorama px)
-  // Stretch the band linearly so its 1st..99th intensity percentiles span 0..255 before SIFT.
-  // SIFT's contrast threshold is absolute, so a dim scene (night: a third of the light) loses
-  // most keypoints without it; a linear stretch leaves descriptors (normalised) unchanged.
-  bool normalize_contrast = true;
+  // Contrast normalisation of the band before SIFT. SIFT's contrast threshold is absolute, so a
+  // dim scene (night: a third of the light) loses most keypoints without it.
+  //   kStretch: linear, the band's 1st..99th intensity percentiles span 0..255 (descriptors,
+  //             being normalised, do not change; only detection does);
+  //   kClahe:   contrast-limited adaptive histogram equalisation on tiles of about clahe_tile_px,
+  //             for light that varies across the view (lamps at night light one wall and leave
+  //             the next dim, which one global gain cannot fix). clahe_clip_limit bounds how far
+  //             a flat tile's noise is amplified.
+  enum class Contrast { kNone, kStretch, kClahe };
+  Contrast contrast = Contrast::kStretch;
+  double clahe_clip_limit = 2.0;
+  int clahe_tile_px = 48;
+  // RootSIFT (Arandjelovic & Zisserman 2012): L1-normalise each descriptor and take the square
+  // root, so L2 matching compares Hellinger distances; the large gradient bins that lighting
+  // changes inflate count for less. Stored and current features must use the same setting.
+  bool root_sift = false;
 
   Status Validate() const;
 };
@@ -54,8 +67,12 @@ class FeatureExtractor {
   const FeatureOptions& options() const { return options_; }
 
  private:
+  // Applies options_.contrast to `padded` (statistics from `band`, the unpadded rows).
+  void NormalizeContrast(const cv::Mat& band, cv::Mat& padded);
+
   FeatureOptions options_;
   cv::Ptr<cv::SIFT> sift_;
+  cv::Ptr<cv::CLAHE> clahe_;  // only for Contrast::kClahe
 };
 
 }  // namespace omninav

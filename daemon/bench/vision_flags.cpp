@@ -1,0 +1,72 @@
+#include "daemon/bench/vision_flags.h"
+
+#include <cstdio>
+
+namespace omninav::bench {
+
+std::set<std::string> VisionValueFlags() {
+  return {"normalize", "clahe-clip",  "clahe-tile", "root-sift",
+          "lowe",      "ibvs-robust", "ibvs-range"};
+}
+
+namespace {
+
+Result<bool> OnOff(const Args& args, const std::string& flag, bool fallback) {
+  if (!args.has(flag)) return fallback;
+  const std::string v = args.str(flag);
+  if (v == "on") return true;
+  if (v == "off") return false;
+  return Status::Invalid("--" + flag + " must be on or off");
+}
+
+}  // namespace
+
+Status ApplyVisionFlags(const Args& args, VisualHomingOptions& o) {
+  FeatureOptions& f = o.features;
+  if (args.has("normalize")) {
+    const std::string v = args.str("normalize");
+    if (v == "none")
+      f.contrast = FeatureOptions::Contrast::kNone;
+    else if (v == "stretch")
+      f.contrast = FeatureOptions::Contrast::kStretch;
+    else if (v == "clahe")
+      f.contrast = FeatureOptions::Contrast::kClahe;
+    else
+      return Status::Invalid("--normalize must be none, stretch or clahe");
+  }
+  auto clip = args.num("clahe-clip", f.clahe_clip_limit);
+  if (!clip.ok()) return clip.status();
+  f.clahe_clip_limit = *clip;
+  auto tile = args.integer("clahe-tile", f.clahe_tile_px);
+  if (!tile.ok()) return tile.status();
+  f.clahe_tile_px = static_cast<int>(*tile);
+  auto root = OnOff(args, "root-sift", f.root_sift);
+  if (!root.ok()) return root.status();
+  f.root_sift = *root;
+  auto lowe = args.num("lowe", o.matching.lowe_ratio);
+  if (!lowe.ok()) return lowe.status();
+  o.matching.lowe_ratio = *lowe;
+  auto robust = args.integer("ibvs-robust", o.ibvs.robust_iterations);
+  if (!robust.ok()) return robust.status();
+  o.ibvs.robust_iterations = static_cast<int>(*robust);
+  auto range = args.num("ibvs-range", o.ibvs.assumed_range_m);
+  if (!range.ok()) return range.status();
+  o.ibvs.assumed_range_m = *range;
+  return f.Validate();
+}
+
+std::string DescribeVision(const VisualHomingOptions& o) {
+  const FeatureOptions& f = o.features;
+  const char* norm = f.contrast == FeatureOptions::Contrast::kNone      ? "none"
+                     : f.contrast == FeatureOptions::Contrast::kStretch ? "stretch"
+                                                                        : "clahe";
+  char buf[240];
+  std::snprintf(buf, sizeof buf,
+                "normalize %s (clip %.1f, tile %d px), root-sift %s, lowe %.2f, ibvs robust %d "
+                "range %.1f m",
+                norm, f.clahe_clip_limit, f.clahe_tile_px, f.root_sift ? "on" : "off",
+                o.matching.lowe_ratio, o.ibvs.robust_iterations, o.ibvs.assumed_range_m);
+  return buf;
+}
+
+}  // namespace omninav::bench
