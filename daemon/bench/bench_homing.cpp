@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -61,6 +62,14 @@ const char* MethodName(HomingMethod m) {
 
 double Deg(double rad) {
   return DegFromRad(rad);
+}
+
+// CPU time of the whole process (all threads), s: on a shared machine the wall time says how
+// long a run took here, the CPU time what it costs.
+double ProcessCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
 json RunOne(const Config& cfg, const std::string& run_name, const GridViews& current,
@@ -211,6 +220,7 @@ int RunHoming(const std::vector<std::string>& argv) {
   }
   if (args->has("help")) return Usage();
   const auto t_start = std::chrono::steady_clock::now();
+  const double cpu_start = ProcessCpuS();
   Config cfg;
   auto fail = [](const Status& s) {
     std::fprintf(stderr, "homing: %s\n", s.message().c_str());
@@ -349,6 +359,7 @@ int RunHoming(const std::vector<std::string>& argv) {
     };
     for (const RunSpec& run : runs) {
       const auto t0 = std::chrono::steady_clock::now();
+      const double cpu0 = ProcessCpuS();
       auto cur = views_for(run.cur);
       if (!cur.ok()) return fail(cur.status());
       Condition ref_cond = run.ref;
@@ -374,8 +385,10 @@ int RunHoming(const std::vector<std::string>& argv) {
         j["grid_heading_deg"] = Deg(cfg.grid.heading_rad);
         out_runs.push_back(j);
       }
-      std::printf("%-13s total %.2f s (render + features + evaluation)\n", run.name.c_str(),
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      std::printf("%-13s total %.2f s wall, %.2f s CPU (render + features + evaluation)\n",
+                  run.name.c_str(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                  ProcessCpuS() - cpu0);
     }
   }
 
@@ -416,12 +429,14 @@ int RunHoming(const std::vector<std::string>& argv) {
   }
   out["total_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  out["total_cpu_s"] = ProcessCpuS() - cpu_start;
   if (args->has("json")) {
     std::ofstream f(args->str("json"));
     f << out.dump(1) << "\n";
     if (!f) return fail(Status::Invalid("cannot write " + args->str("json")));
   }
-  std::printf("pictures in %s/, total %.1f s\n", cfg.out_dir.c_str(), out["total_s"].get<double>());
+  std::printf("pictures in %s/, total %.1f s wall, %.1f s CPU\n", cfg.out_dir.c_str(),
+              out["total_s"].get<double>(), out["total_cpu_s"].get<double>());
   return 0;
 }
 

@@ -75,9 +75,8 @@ std::vector<sim::Pose2D> RoutePoses(const sim::World& w, double step_m, int coun
 }
 
 int RunPipeline(const std::vector<std::string>& argv) {
-  std::set<std::string> value_flags = {"world",         "frames",   "threads",         "json",
-                                       "octave-layers", "contrast", "detection-scale", "band",
-                                       "width",         "height"};
+  std::set<std::string> value_flags = {"world",    "frames", "threads", "json",  "octave-layers",
+                                       "contrast", "band",   "width",   "height"};
   value_flags.merge(VisionValueFlags());
   auto args = Args::Parse(argv, value_flags);
   auto fail = [](const std::string& m) {
@@ -89,7 +88,6 @@ int RunPipeline(const std::vector<std::string>& argv) {
   auto threads = args->integer("threads", 1);
   auto layers = args->integer("octave-layers", 3);
   auto contrast = args->num("contrast", 0.04);
-  auto dscale = args->num("detection-scale", 1.0);
   auto width = args->integer("width", 720);
   auto height = args->integer("height", 180);
   VisualHomingOptions o;
@@ -98,8 +96,8 @@ int RunPipeline(const std::vector<std::string>& argv) {
   for (const Status* s :
        {frames.ok() ? nullptr : &frames.status(), threads.ok() ? nullptr : &threads.status(),
         layers.ok() ? nullptr : &layers.status(), contrast.ok() ? nullptr : &contrast.status(),
-        dscale.ok() ? nullptr : &dscale.status(), band.ok() ? nullptr : &band.status(),
-        width.ok() ? nullptr : &width.status(), height.ok() ? nullptr : &height.status()})
+        band.ok() ? nullptr : &band.status(), width.ok() ? nullptr : &width.status(),
+        height.ok() ? nullptr : &height.status()})
     if (s) return fail(s->message());
   const std::string world_path = args->str("world", "etc/worlds/apartment.json");
   auto world = sim::LoadWorld(world_path);
@@ -108,7 +106,6 @@ int RunPipeline(const std::vector<std::string>& argv) {
   o.panorama.height_px = static_cast<int>(*height);
   o.features.octave_layers = static_cast<int>(*layers);
   o.features.contrast_threshold = *contrast;
-  o.features.detection_scale = *dscale;
   o.features.band_min_elevation_rad = (*band)[0];
   o.features.band_max_elevation_rad = (*band)[1];
   if (Status s = ApplyVisionFlags(*args, o); !s.ok()) return fail(s.message());

@@ -5,8 +5,8 @@
 namespace omninav::bench {
 
 std::set<std::string> VisionValueFlags() {
-  return {"normalize", "clahe-clip",  "clahe-tile", "root-sift",
-          "lowe",      "ibvs-robust", "ibvs-range"};
+  return {"normalize",   "clahe-clip", "clahe-tile",      "root-sift",      "lowe",
+          "ibvs-robust", "ibvs-range", "detection-scale", "elevation-scale"};
 }
 
 namespace {
@@ -46,6 +46,13 @@ Status ApplyVisionFlags(const Args& args, VisualHomingOptions& o) {
   auto lowe = args.num("lowe", o.matching.lowe_ratio);
   if (!lowe.ok()) return lowe.status();
   o.matching.lowe_ratio = *lowe;
+  auto dscale = args.num("detection-scale", f.detection_scale);
+  if (!dscale.ok()) return dscale.status();
+  f.detection_scale = *dscale;
+  auto elev = args.num("elevation-scale", o.ibvs.elevation_scale_min_rad);
+  if (!elev.ok()) return elev.status();
+  o.ibvs.elevation_scale_min_rad = *elev;
+  o.scale.elevation_scale_min_rad = *elev;
   auto robust = args.integer("ibvs-robust", o.ibvs.robust_iterations);
   if (!robust.ok()) return robust.status();
   o.ibvs.robust_iterations = static_cast<int>(*robust);
@@ -62,10 +69,11 @@ std::string DescribeVision(const VisualHomingOptions& o) {
                                                                         : "clahe";
   char buf[240];
   std::snprintf(buf, sizeof buf,
-                "normalize %s (clip %.1f, tile %d px), root-sift %s, lowe %.2f, ibvs robust %d "
-                "range %.1f m",
-                norm, f.clahe_clip_limit, f.clahe_tile_px, f.root_sift ? "on" : "off",
-                o.matching.lowe_ratio, o.ibvs.robust_iterations, o.ibvs.assumed_range_m);
+                "detection scale %.2f, normalize %s (clip %.1f, tile %d px), root-sift %s, lowe "
+                "%.2f, ibvs robust %d range %.1f m, elevation scale from %.2f rad",
+                f.detection_scale, norm, f.clahe_clip_limit, f.clahe_tile_px,
+                f.root_sift ? "on" : "off", o.matching.lowe_ratio, o.ibvs.robust_iterations,
+                o.ibvs.assumed_range_m, o.ibvs.elevation_scale_min_rad);
   return buf;
 }
 

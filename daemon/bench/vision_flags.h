@@ -1,10 +1,12 @@
 // Command-line flags shared by `omninav-bench homing` and `pipeline` that set the vision options,
 // so both benchmarks measure the same variants:
+//   --detection-scale K              SIFT on the band scaled by K (0.5: no 2x upsampling)
 //   --normalize none|stretch|clahe   contrast normalisation of the band before SIFT
 //   --clahe-clip X  --clahe-tile PX  CLAHE's clip limit and tile size
 //   --root-sift on|off               RootSIFT descriptors
 //   --lowe R                         Lowe's ratio
 //   --ibvs-robust N --ibvs-range M   IBVS reweighting iterations, assumed landmark range
+//   --elevation-scale RAD            scale change from elevations beyond RAD (both methods)
 // Unset flags keep the library defaults.
 //
 // Thread-safety: pure functions.

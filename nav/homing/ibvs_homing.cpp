@@ -29,7 +29,8 @@ Result<HomeVector> IbvsHoming(std::span<const Correspondence> pairs, const IbvsO
                                std::to_string(options.min_correspondences));
 
   const double inv_d = 1.0 / options.assumed_range_m;
-  const double c = options.max_abs_log2_ratio * std::log(2.0);
+  const ScaleChangeOptions scale_change{options.elevation_scale_min_rad,
+                                        options.max_abs_log2_ratio};
   const double ws = options.scale_row_weight, wb = options.bearing_row_weight;
   Eigen::MatrixXd L(2 * n, 3);
   Eigen::VectorXd e(2 * n);
@@ -38,7 +39,7 @@ Result<HomeVector> IbvsHoming(std::span<const Correspondence> pairs, const IbvsO
     const double cb = std::cos(p.bearing_rad), sb = std::sin(p.bearing_rad);
     const Eigen::Index r = static_cast<Eigen::Index>(2 * i);
     L.row(r) << ws * cb * inv_d, ws * sb * inv_d, 0.0;
-    e(r) = ws * std::clamp(std::log(p.scale / p.ref_scale), -c, c);
+    e(r) = ws * LogScaleChange(p, scale_change);
     L.row(r + 1) << wb * sb * inv_d, -wb * cb * inv_d, -wb;
     e(r + 1) = wb * WrapPi(p.bearing_rad - p.ref_bearing_rad + rotation_prior_rad);
   }

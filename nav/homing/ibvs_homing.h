@@ -24,6 +24,7 @@
 
 #include "drivers/base/status.h"
 #include "nav/homing/home_vector.h"
+#include "nav/homing/scale_change.h"
 #include "nav/vision/outlier_rejection.h"
 
 namespace omninav {
@@ -41,6 +42,9 @@ struct IbvsOptions {
   // sit 40 deg off; least squares would let it pull the vector, the reweighting fades it. 0 = plain
   // least squares.
   int robust_iterations = 0;
+  // Scale error from elevations where both are at least this far off the horizon (rad), else from
+  // SIFT sizes (scale_change.h says why); <= 0: SIFT sizes only, as in the paper.
+  double elevation_scale_min_rad = 0.0;
   double robust_bearing_rad = 0.10;
   double robust_log_scale = 0.30;
 };

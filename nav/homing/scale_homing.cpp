@@ -10,12 +10,12 @@ Result<HomeVector> ScaleHoming(std::span<const Correspondence> pairs,
   if (!(options.max_abs_log2_ratio > 0) || !(options.gain > 0) ||
       !(options.sign_dead_band_log >= 0))
     return Status::Invalid("scale homing: clamp, gain and dead band must be positive");
-  const double c = options.max_abs_log2_ratio * std::log(2.0);
   double sx = 0, sy = 0, sum_abs = 0;
   size_t used = 0;
   for (const Correspondence& p : pairs) {
     if (!(p.scale > 0 && p.ref_scale > 0) || !std::isfinite(p.bearing_rad)) continue;
-    const double log_ratio = std::clamp(std::log(p.scale / p.ref_scale), -c, c);
+    const double log_ratio =
+        LogScaleChange(p, {options.elevation_scale_min_rad, options.max_abs_log2_ratio});
     double w = 0;
     switch (options.weighting) {
       case ScaleWeighting::kDifference:

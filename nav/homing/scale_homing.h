@@ -20,6 +20,7 @@
 
 #include "drivers/base/status.h"
 #include "nav/homing/home_vector.h"
+#include "nav/homing/scale_change.h"
 #include "nav/vision/outlier_rejection.h"
 
 namespace omninav {
@@ -32,6 +33,9 @@ struct ScaleHomingOptions {
   double sign_dead_band_log = 0.0;  // |ln r| below this counts as "unchanged" for kSign
   double gain = 1.0;
   size_t min_correspondences = 3;
+  // ln(s/s*) from elevations where both are at least this far off the horizon (rad), else from
+  // SIFT sizes (scale_change.h); <= 0: SIFT sizes only, as in the paper.
+  double elevation_scale_min_rad = 0.0;
 };
 
 // Fewer than min_correspondences usable pairs -> ENODATA with the reason.

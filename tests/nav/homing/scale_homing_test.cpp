@@ -84,6 +84,33 @@ TEST(ScaleHomingTest, AnOctaveConfusionCannotDominate) {
   }
 }
 
+TEST(ScaleChangeTest, ElevationsOffTheHorizonElseSiftSizes) {
+  Correspondence p;
+  p.scale = 12;
+  p.ref_scale = 10;  // sizes say 1.2x nearer
+  p.elevation_rad = 0.30;
+  p.ref_elevation_rad = 0.20;  // elevations say tan(0.3) / tan(0.2) nearer
+  const ScaleChangeOptions sizes_only{0.0, 1.0}, elev{0.08, 1.0};
+  EXPECT_NEAR(LogScaleChange(p, sizes_only), std::log(1.2), 1e-12);
+  EXPECT_NEAR(LogScaleChange(p, elev), std::log(std::tan(0.3) / std::tan(0.2)), 1e-12);
+  // Below the horizon too: a floor-level landmark looks further down as the robot nears it.
+  p.elevation_rad = -0.30;
+  p.ref_elevation_rad = -0.20;
+  EXPECT_NEAR(LogScaleChange(p, elev), std::log(std::tan(0.3) / std::tan(0.2)), 1e-12);
+  // Near the horizon, or across it: the sizes decide.
+  p.ref_elevation_rad = 0.05;
+  EXPECT_NEAR(LogScaleChange(p, elev), std::log(1.2), 1e-12);
+  p.ref_elevation_rad = 0.25;  // -0.30 now, +0.25 then: crossed
+  EXPECT_NEAR(LogScaleChange(p, elev), std::log(1.2), 1e-12);
+  // Clamped to the octave limit; unusable values give 0, never NaN.
+  p.scale = 100;
+  EXPECT_NEAR(LogScaleChange(p, sizes_only), std::log(2.0), 1e-12);
+  p.scale = std::nan("");
+  EXPECT_EQ(LogScaleChange(p, sizes_only), 0.0);
+  p.scale = 0;
+  EXPECT_EQ(LogScaleChange(p, sizes_only), 0.0);
+}
+
 TEST(ScaleHomingTest, TooFewCorrespondencesIsADefinedError) {
   std::vector<Correspondence> none;
   auto h = ScaleHoming(none);
