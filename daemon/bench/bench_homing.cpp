@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -29,6 +30,7 @@
 #include "daemon/bench/homing_fig6.h"
 #include "daemon/bench/homing_grid.h"
 #include "daemon/bench/homing_plots.h"
+#include "daemon/bench/vision_flags.h"
 #include "drivers/sim/world.h"
 #include "nav/vision/angles.h"
 
@@ -60,6 +62,14 @@ const char* MethodName(HomingMethod m) {
 
 double Deg(double rad) {
   return DegFromRad(rad);
+}
+
+// CPU time of the whole process (all threads), s: on a shared machine the wall time says how
+// long a run took here, the CPU time what it costs.
+double ProcessCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
 json RunOne(const Config& cfg, const std::string& run_name, const GridViews& current,
@@ -198,18 +208,19 @@ int Usage() {
 }
 
 int RunHoming(const std::vector<std::string>& argv) {
-  auto args = Args::Parse(
-      argv,
-      {"world",     "origin", "grid-heading",  "ref",     "grid",          "spacing",  "method",
-       "weighting", "light",  "current-light", "people",  "ref-people",    "seed",     "variant",
-       "threads",   "json",   "out",           "dataset", "write-dataset", "ref-sweep"},
-      {"roll", "no-fig6", "help"});
+  std::set<std::string> value_flags = {
+      "world",     "origin", "grid-heading",  "ref",     "grid",          "spacing",  "method",
+      "weighting", "light",  "current-light", "people",  "ref-people",    "seed",     "variant",
+      "threads",   "json",   "out",           "dataset", "write-dataset", "ref-sweep"};
+  value_flags.merge(VisionValueFlags());
+  auto args = Args::Parse(argv, value_flags, {"roll", "no-fig6", "help"});
   if (!args.ok()) {
     std::fprintf(stderr, "homing: %s\n", args.status().message().c_str());
     return Usage();
   }
   if (args->has("help")) return Usage();
   const auto t_start = std::chrono::steady_clock::now();
+  const double cpu_start = ProcessCpuS();
   Config cfg;
   auto fail = [](const Status& s) {
     std::fprintf(stderr, "homing: %s\n", s.message().c_str());
@@ -255,6 +266,8 @@ int RunHoming(const std::vector<std::string>& argv) {
     cfg.options.scale.weighting = ScaleWeighting::kDifference;
   else
     return fail(Status::Invalid("--weighting must be sign, log or diff"));
+  if (Status st = ApplyVisionFlags(*args, cfg.options); !st.ok()) return fail(st);
+  std::printf("vision: %s\n", DescribeVision(cfg.options).c_str());
 
   json out_runs = json::array();
   const bool dataset = args->has("dataset");
@@ -346,6 +359,7 @@ int RunHoming(const std::vector<std::string>& argv) {
     };
     for (const RunSpec& run : runs) {
       const auto t0 = std::chrono::steady_clock::now();
+      const double cpu0 = ProcessCpuS();
       auto cur = views_for(run.cur);
       if (!cur.ok()) return fail(cur.status());
       Condition ref_cond = run.ref;
@@ -371,12 +385,15 @@ int RunHoming(const std::vector<std::string>& argv) {
         j["grid_heading_deg"] = Deg(cfg.grid.heading_rad);
         out_runs.push_back(j);
       }
-      std::printf("%-13s total %.2f s (render + features + evaluation)\n", run.name.c_str(),
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      std::printf("%-13s total %.2f s wall, %.2f s CPU (render + features + evaluation)\n",
+                  run.name.c_str(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                  ProcessCpuS() - cpu0);
     }
   }
 
   json out;
+  out["vision"] = DescribeVision(cfg.options);
   if (!out_runs.empty()) {
     // The top level repeats the first run's better method (lower AAE).
     json best = out_runs[0];
@@ -412,12 +429,14 @@ int RunHoming(const std::vector<std::string>& argv) {
   }
   out["total_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  out["total_cpu_s"] = ProcessCpuS() - cpu_start;
   if (args->has("json")) {
     std::ofstream f(args->str("json"));
     f << out.dump(1) << "\n";
     if (!f) return fail(Status::Invalid("cannot write " + args->str("json")));
   }
-  std::printf("pictures in %s/, total %.1f s\n", cfg.out_dir.c_str(), out["total_s"].get<double>());
+  std::printf("pictures in %s/, total %.1f s wall, %.1f s CPU\n", cfg.out_dir.c_str(),
+              out["total_s"].get<double>(), out["total_cpu_s"].get<double>());
   return 0;
 }
 
