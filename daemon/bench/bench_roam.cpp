@@ -14,6 +14,7 @@
 // roam_targets.csv.
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -98,6 +99,8 @@ int RunRoam(const std::vector<std::string>& argv) {
     std::fflush(stdout);
   };
   const auto wall0 = std::chrono::steady_clock::now();
+  // CPU time too: on the shared build machine wall time mostly measures the other jobs.
+  const std::clock_t cpu0 = std::clock();
   std::printf("== teaching %s (%zu route points)\n", world_name.c_str(),
               m.robot().world().route.size());
   if (Status s = m.Teach(); !s.ok()) {
@@ -128,6 +131,7 @@ int RunRoam(const std::vector<std::string>& argv) {
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double sim_s = m.robot().sim_seconds();
+  const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   int reached = 0;
   std::vector<double> err_cm, head_deg;
   for (const auto& r : m.results()) {
@@ -159,6 +163,8 @@ int RunRoam(const std::vector<std::string>& argv) {
   j["teach_sim_seconds"] = teach_sim_s;
   j["wall_seconds"] = wall_s;
   j["speed_vs_real_time"] = wall_s > 0 ? sim_s / wall_s : 0.0;
+  j["cpu_seconds"] = cpu_s;
+  j["speed_vs_cpu_time"] = cpu_s > 0 ? sim_s / cpu_s : 0.0;
   nlohmann::json per = nlohmann::json::array();
   for (const auto& r : m.results())
     per.push_back({{"node", r.node},
@@ -170,10 +176,10 @@ int RunRoam(const std::vector<std::string>& argv) {
   j["per_target"] = per;
   std::printf(
       "== %s: %d/%d reached (%.1f%%), collisions %d, final error p95 %.1f cm, heading "
-      "p95 %.1f deg, %.0f s simulated in %.0f s wall (%.1fx real time)\n",
+      "p95 %.1f deg, %.0f s simulated in %.0f s wall (%.1fx real time), %.0f s CPU (%.1fx)\n",
       world_name.c_str(), reached, mo.targets, mo.targets > 0 ? 100.0 * reached / mo.targets : 0.0,
       collisions, Percentile(err_cm, 0.95), Percentile(head_deg, 0.95), sim_s, wall_s,
-      wall_s > 0 ? sim_s / wall_s : 0.0);
+      wall_s > 0 ? sim_s / wall_s : 0.0, cpu_s, cpu_s > 0 ? sim_s / cpu_s : 0.0);
   if (args->has("json")) {
     std::ofstream f(args->str("json"));
     f << j.dump(2) << "\n";

@@ -58,6 +58,13 @@ Observation Observe(const FeatureSet& cur, const FeatureSet& ref) {
   return o;
 }
 
+// "MODE" or "NAVIGATING/PHASE", as the phase plot and the log print it.
+std::string PhaseLabel(const sm::State& s) {
+  std::string p = sm::ModeName(s.mode);
+  if (s.mode == sm::Mode::kNavigating) p += std::string("/") + sm::PhaseName(s.phase);
+  return p;
+}
+
 sm::Params MissionParams() {
   sm::Params p;
   // homing_error is the IBVS displacement estimate (m, at the assumed 2 m range), see Vision().
@@ -131,8 +138,7 @@ void RoamMission::UpdateLight() {
 }
 
 void RoamMission::RecordPhase() {
-  std::string p = sm::ModeName(state_.mode);
-  if (state_.mode == sm::Mode::kNavigating) p += std::string("/") + sm::PhaseName(state_.phase);
+  const std::string p = PhaseLabel(state_);
   if (phases_.empty() || phases_.back().phase != p) {
     phases_.push_back({robot_->sim_seconds(), p});
     if (verbose && log) {
@@ -149,15 +155,18 @@ void RoamMission::RecordPhase() {
 }
 
 void RoamMission::Vision() {
-  const uint32_t target = state_.vision_target_node;
+  // Only frames someone reads are rendered and matched: the state machine's (vision_wanted), or
+  // the waypoint score's validation view once the robot is 0.3 m past the new node.
+  const uint32_t target = state_.vision_wanted ? state_.vision_target_node : sm::kNoNode;
   const TaughtNode* n = target == sm::kNoNode ? nullptr : node(target);
-  const bool scoring = score_pending_ >= 0;
+  const sm::Pose2 od{robot_->odometry().x_m, robot_->odometry().y_m, 0};
+  const bool scoring =
+      score_pending_ >= 0 && std::hypot(od.x_m - score_from_.x_m, od.y_m - score_from_.y_m) >= 0.3;
   if (n == nullptr && !scoring) return;
   auto cur = robot_->CaptureFeatures();
   if (!cur.ok()) return;  // a failed frame: the observation goes stale, the machine holds
   if (scoring) {
-    const sm::Pose2 od{robot_->odometry().x_m, robot_->odometry().y_m, 0};
-    if (std::hypot(od.x_m - score_from_.x_m, od.y_m - score_from_.y_m) >= 0.3) {
+    {
       TaughtNode& sn = nodes_[static_cast<size_t>(score_pending_)];
       const Observation o = Observe(*cur, sn.features);
       const WaypointScore ws = ScoreWaypoint(o.bearings);
@@ -370,7 +379,8 @@ void RoamMission::Cycle() {
     Vision();
     wall_vision_s += since(t0);
   }
-  if (t >= next_stereo_s_) {
+  // Stereo only while a navigation phase reads the grid (teleoperation does not).
+  if (state_.obstacles_wanted && t >= next_stereo_s_) {
     next_stereo_s_ = t + robot_->options().stereo_period_s;
     const auto t0 = Clock::now();
     (void)robot_->CaptureStereo(out_.pan_target_rad);
@@ -415,6 +425,16 @@ void RoamMission::Cycle() {
     if (on_tick) on_tick(*this);
   }
   wall_can_s += since(t_can);
+  while (contacts_logged_ < robot_->contacts().size()) {
+    const RoamRobot::Contact& c = robot_->contacts()[contacts_logged_++];
+    if (!log) continue;
+    const std::string p = PhaseLabel(state_);
+    char line[200];
+    std::snprintf(
+        line, sizeof line, "  CONTACT with %s at %.2f s, robot at (%.2f, %.2f) %.2f m/s, %s",
+        c.person ? "a person" : "a wall/box", c.t_s, c.x_m, c.y_m, c.robot_speed_mps, p.c_str());
+    log(line);
+  }
   if (robot_->sim_seconds() >= next_traj_s_) {
     next_traj_s_ = robot_->sim_seconds() + 0.2;
     const auto p = robot_->true_pose();

@@ -158,6 +158,7 @@ class RoamMission {
   int current_target_ = -1;
   uint64_t rng_state_;
   int store_failures_ = 0;
+  size_t contacts_logged_ = 0;
   bool abort_target_ = false;
   // Teaching: the node waiting for its validation view.
   int score_pending_ = -1;

@@ -163,7 +163,10 @@ void RoamRobot::IntegratePose() {
   const double c_now = world_.Clearance({pose_.x_m, pose_.y_m});
   const double c_next = world_.Clearance({next.x_m, next.y_m});
   if (c_next < r && c_next < c_now) {
-    if (!in_contact_) ++collisions_;
+    if (!in_contact_) {
+      ++collisions_;
+      contacts_.push_back({sim_seconds(), false, pose_.x_m, pose_.y_m, ds / dt});
+    }
     in_contact_ = true;
     next.x_m = pose_.x_m;
     next.y_m = pose_.y_m;
@@ -182,7 +185,10 @@ void RoamRobot::IntegratePose() {
                             (ds > 0 ? 1.0 : -1.0);
       if (d < reach && toward > 0) touching = true;
     }
-    if (touching && !in_person_contact_) ++people_contacts_;
+    if (touching && !in_person_contact_) {
+      ++people_contacts_;
+      contacts_.push_back({sim_seconds(), true, pose_.x_m, pose_.y_m, ds / dt});
+    }
     in_person_contact_ = touching;
   }
 }

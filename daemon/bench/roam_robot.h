@@ -74,6 +74,14 @@ class RoamRobot {
   // Static (walls, boxes) and people collisions the robot drove into since the start.
   int collisions() const { return collisions_; }
   int people_contacts() const { return people_contacts_; }
+  // Each counted contact, for the log (why it happened matters more than how many).
+  struct Contact {
+    double t_s = 0;
+    bool person = false;
+    double x_m = 0, y_m = 0;  // robot
+    double robot_speed_mps = 0;
+  };
+  const std::vector<Contact>& contacts() const { return contacts_; }
 
   void set_light(const std::string& light) { light_ = light; }
   const std::string& light() const { return light_; }
@@ -139,6 +147,7 @@ class RoamRobot {
   double last_ground_l_ = 0, last_ground_r_ = 0;
   double true_v_ = 0, true_w_ = 0;
   int collisions_ = 0, people_contacts_ = 0;
+  std::vector<Contact> contacts_;
   bool in_contact_ = false, in_person_contact_ = false;
 };
 

@@ -72,6 +72,12 @@ struct State {
 
   WheelCommand last_command;              // for the acceleration limit
   uint32_t vision_target_node = kNoNode;  // the node the vision thread should match against
+  // What the next steps will read, so the sensor threads can skip work nobody uses (SIFT on a
+  // panorama costs tens of ms, a stereo frame ~8 ms): vision_wanted while homing or while the
+  // GENERAL_POSITIONING visual switch can fire (odometry within gp_match_switch_max_distance_m
+  // of the target); obstacles_wanted while a navigation phase drives or is about to.
+  bool vision_wanted = false;
+  bool obstacles_wanted = false;
 };
 
 static_assert(std::is_trivially_copyable_v<State>);

@@ -691,6 +691,17 @@ void Stepper::Finish(Twist cmd, const State& prev) {
   const bool targeting =
       s().mode == Mode::kNavigating && s().phase != Phase::kPlanning && s().phase != Phase::kNone;
   s().vision_target_node = targeting ? CurrentTarget(s()).node : kNoNode;
+  s().obstacles_wanted = targeting;
+  s().vision_wanted = false;
+  if (targeting) {
+    const Target t = CurrentTarget(s());
+    const Pose2 m = Map();
+    const double dist = std::hypot(t.pose.x_m - m.x_m, t.pose.y_m - m.y_m);
+    s().vision_wanted =
+        s().phase == Phase::kPoseStabilization ||
+        ((s().phase == Phase::kGeneralPositioning || s().phase == Phase::kObstacleAvoidance) &&
+         dist <= std::max(p_.gp_match_switch_max_distance_m, p_.gp_arrival_bound_m));
+  }
 
   if (s().mode != prev.mode) {
     Log(Event::kModeChanged, s().reason);
