@@ -156,6 +156,7 @@ int RunRoam(const std::vector<std::string>& argv) {
   j["collisions"] = collisions;
   j["collisions_static"] = m.robot().collisions();
   j["collisions_people"] = m.robot().people_contacts();
+  j["people_walked_into_robot"] = m.robot().people_touches();
   j["final_error_cm_p95"] = Percentile(err_cm, 0.95);
   j["final_error_cm_p50"] = Percentile(err_cm, 0.5);
   j["final_heading_deg_p95"] = Percentile(head_deg, 0.95);

@@ -431,8 +431,11 @@ void RoamMission::Cycle() {
     const std::string p = PhaseLabel(state_);
     char line[200];
     std::snprintf(
-        line, sizeof line, "  CONTACT with %s at %.2f s, robot at (%.2f, %.2f) %.2f m/s, %s",
-        c.person ? "a person" : "a wall/box", c.t_s, c.x_m, c.y_m, c.robot_speed_mps, p.c_str());
+        line, sizeof line,
+        "  CONTACT with %s at %.2f s, robot at (%.2f, %.2f) %.2f m/s (%.2f m/s toward), %s%s",
+        c.person ? "a person" : "a wall/box", c.t_s, c.x_m, c.y_m, c.robot_speed_mps, c.toward_mps,
+        p.c_str(),
+        c.person && c.toward_mps < RoamRobot::kRobotCausedMps ? " (walked into the robot)" : "");
     log(line);
   }
   if (robot_->sim_seconds() >= next_traj_s_) {

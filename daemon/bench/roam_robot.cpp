@@ -165,7 +165,7 @@ void RoamRobot::IntegratePose() {
   if (c_next < r && c_next < c_now) {
     if (!in_contact_) {
       ++collisions_;
-      contacts_.push_back({sim_seconds(), false, pose_.x_m, pose_.y_m, ds / dt});
+      contacts_.push_back({sim_seconds(), false, pose_.x_m, pose_.y_m, ds / dt, ds / dt});
     }
     in_contact_ = true;
     next.x_m = pose_.x_m;
@@ -177,17 +177,28 @@ void RoamRobot::IntegratePose() {
   // People: a contact caused by the robot is one where the robot moves toward the person.
   if (++ticks_ % 10 == 0 && std::fabs(ds) > 1e-6) {
     bool touching = false;
+    double toward_mps = 0;
     const double reach = r + world_.people.radius_m;
     for (const sim::PersonState& p : AllPeople()) {
       const double dx = p.position.x - pose_.x_m, dy = p.position.y - pose_.y_m;
       const double d = std::hypot(dx, dy);
-      const double toward = (dx * std::cos(pose_.heading_rad) + dy * std::sin(pose_.heading_rad)) *
-                            (ds > 0 ? 1.0 : -1.0);
-      if (d < reach && toward > 0) touching = true;
+      // The robot's velocity component toward the person's centre.
+      const double toward =
+          d > 1e-9 ? (ds / dt) *
+                         (dx * std::cos(pose_.heading_rad) + dy * std::sin(pose_.heading_rad)) / d
+                   : 0.0;
+      if (d < reach && toward > 0) {
+        touching = true;
+        toward_mps = std::max(toward_mps, toward);
+      }
     }
     if (touching && !in_person_contact_) {
-      ++people_contacts_;
-      contacts_.push_back({sim_seconds(), true, pose_.x_m, pose_.y_m, ds / dt});
+      if (toward_mps >= kRobotCausedMps) {
+        ++people_contacts_;
+      } else {
+        ++people_touches_;
+      }
+      contacts_.push_back({sim_seconds(), true, pose_.x_m, pose_.y_m, ds / dt, toward_mps});
     }
     in_person_contact_ = touching;
   }

@@ -71,15 +71,21 @@ class RoamRobot {
   double true_speed_mps() const { return true_v_; }
   double true_turn_radps() const { return true_w_; }
   std::vector<sim::PersonState> people() { return people_.At(sim_seconds()); }
-  // Static (walls, boxes) and people collisions the robot drove into since the start.
+  // Static (walls, boxes) and people collisions the robot drove into since the start. A
+  // contact with a person counts as the robot's when the robot was moving toward the person at
+  // kRobotCausedMps or more; a walker bumping into a robot that stands or creeps (homing
+  // settles at a few mm/s) is counted apart, in people_touches().
+  static constexpr double kRobotCausedMps = 0.05;
   int collisions() const { return collisions_; }
   int people_contacts() const { return people_contacts_; }
+  int people_touches() const { return people_touches_; }
   // Each counted contact, for the log (why it happened matters more than how many).
   struct Contact {
     double t_s = 0;
     bool person = false;
     double x_m = 0, y_m = 0;  // robot
     double robot_speed_mps = 0;
+    double toward_mps = 0;  // the robot's speed toward the person
   };
   const std::vector<Contact>& contacts() const { return contacts_; }
 
@@ -146,7 +152,7 @@ class RoamRobot {
   sim::Pose2D pose_;
   double last_ground_l_ = 0, last_ground_r_ = 0;
   double true_v_ = 0, true_w_ = 0;
-  int collisions_ = 0, people_contacts_ = 0;
+  int collisions_ = 0, people_contacts_ = 0, people_touches_ = 0;
   std::vector<Contact> contacts_;
   bool in_contact_ = false, in_person_contact_ = false;
 };

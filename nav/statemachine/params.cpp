@@ -65,12 +65,15 @@ Status Params::Validate() const {
   OMNI_REQUIRE(homing_min_matches >= 0, "homing_min_matches");
   OMNI_REQUIRE(Positive(homing_fail_timeout_s), "homing_fail_timeout_s");
   OMNI_REQUIRE(Positive(homing_timeout_s), "homing_timeout_s");
+  OMNI_REQUIRE(Positive(waypoint_done_enter_error), "waypoint_done_enter_error");
+  OMNI_REQUIRE(waypoint_done_exit_error > waypoint_done_enter_error, "waypoint_done_exit_error");
   OMNI_REQUIRE(Positive(final_heading_tolerance_rad), "final_heading_tolerance_rad");
   OMNI_REQUIRE(Positive(final_align_gain_per_s), "final_align_gain_per_s");
   OMNI_REQUIRE(final_align_hold_cycles >= 1, "final_align_hold_cycles");
   OMNI_REQUIRE(Positive(localize_timeout_s), "localize_timeout_s");
   OMNI_REQUIRE(Positive(plan_timeout_s), "plan_timeout_s");
   OMNI_REQUIRE(relocalize_max_attempts >= 0, "relocalize_max_attempts");
+  OMNI_REQUIRE(NonNegative(odometry_trust_distance_m), "odometry_trust_distance_m");
   OMNI_REQUIRE(Positive(pan_lookahead_s), "pan_lookahead_s");
   OMNI_REQUIRE(NonNegative(pan_max_rad) && pan_max_rad <= M_PI, "pan_max_rad");
   OMNI_REQUIRE(Positive(drive_max_duration_s), "drive_max_duration_s");

@@ -61,6 +61,10 @@ struct Params {
   int homing_min_matches = 20;            // fewer positive matches count as "lost"
   double homing_fail_timeout_s = 5.0;     // lost this long (or camera stale this long): failure
   double homing_timeout_s = 60.0;         // not converged by then: failure
+  // A node the route only passes through needs homing only to re-anchor odometry, not to
+  // stop on it precisely: a looser convergence, and no final heading.
+  double waypoint_done_enter_error = 0.06;
+  double waypoint_done_exit_error = 0.12;
   double final_heading_tolerance_rad = 0.03;
   double final_align_gain_per_s = 1.5;
   int final_align_hold_cycles = 5;
@@ -69,8 +73,12 @@ struct Params {
   // LOCALIZING and planning.
   double localize_timeout_s = 10.0;
   double plan_timeout_s = 5.0;
-  int relocalize_max_attempts = 3;      // homing/localization failures per goal before giving up
-  bool resume_goal_after_fault = true;  // ResetFault relocalizes and replans to the goal
+  int relocalize_max_attempts = 3;  // homing/localization failures per goal before giving up
+  // Odometry is trusted this far (travelled since homing or localization last pinned the map
+  // pose): a pass-through node whose homing fails is passed on odometry and the next one homes;
+  // a failed localization replans from the last node instead of giving up.
+  double odometry_trust_distance_m = 6.0;  // 0: never (always relocalize)
+  bool resume_goal_after_fault = true;     // ResetFault relocalizes and replans to the goal
 
   // Stereo head pan follows the commanded motion.
   double pan_lookahead_s = 1.0;

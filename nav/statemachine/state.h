@@ -34,6 +34,12 @@ struct State {
   uint32_t current_node = kNoNode;  // last node reached, localized at or stored
   bool map_pose_known = false;
   Pose2 map_from_odom;
+  double odom_since_pin_m = 0;  // travelled since the map pose was last pinned to a node
+  // A homing or localization failure with trusted odometry: the node the robot last stood at
+  // and the map pose kept from odometry (the replan starts there, without start stabilization).
+  uint32_t fallback_node = kNoNode;
+  bool skip_start_homing = false;
+  bool rehome_goal = false;  // ... or, when it failed at the goal, home onto the goal again
 
   // MAPPING
   uint32_t previous_node = kNoNode;  // the new node connects to this one

@@ -20,6 +20,7 @@ struct Target {
   Pose2 pose;
   bool has_heading = false;
   const RouteLeg* leg = nullptr;  // nullptr for the start node
+  bool pass_through = false;      // not the goal: the start node or an intermediate node
 };
 
 Target CurrentTarget(const State& s) {
@@ -28,12 +29,14 @@ Target CurrentTarget(const State& s) {
     t.node = s.route.start_node;
     t.pose = s.route.start_pose;
     t.has_heading = s.route.start_has_heading;
+    t.pass_through = s.route.num_legs > 0;
   } else if (s.leg_index < s.route.num_legs) {
     const RouteLeg& leg = s.route.legs[static_cast<size_t>(s.leg_index)];
     t.node = leg.to_node;
     t.pose = leg.target;
     t.has_heading = leg.has_target_heading;
     t.leg = &leg;
+    t.pass_through = s.leg_index + 1 < s.route.num_legs;
   }
   return t;
 }
@@ -94,6 +97,9 @@ class Stepper {
       s().fault_goal_node = s().has_goal ? s().goal_node : kNoNode;
     }
     if (m == Mode::kStopped || m == Mode::kFault || m == Mode::kReady) {
+      s().fallback_node = kNoNode;
+      s().skip_start_homing = false;
+      s().rehome_goal = false;
       s().has_goal = false;
       s().pending_plan_request = 0;
       s().pending_localize_request = 0;
@@ -125,6 +131,12 @@ class Stepper {
   void Pin(double x, double y, double theta) {
     s().map_from_odom = Compose(Pose2{x, y, theta}, Inverse(in_.odom.pose));
     s().map_pose_known = true;
+    s().odom_since_pin_m = 0;
+    s().fallback_node = kNoNode;
+  }
+  bool OdometryTrusted() const {
+    return out_.state.map_pose_known && p_.odometry_trust_distance_m > 0 &&
+           out_.state.odom_since_pin_m <= p_.odometry_trust_distance_m;
   }
   Pose2 Map() const { return MapPose(out_.state, in_.odom.pose); }
 
@@ -134,7 +146,7 @@ class Stepper {
   void StartLocalizing();
   void StartPlanning();
   void AcceptRoute(const Route& r);
-  void HomingFailed(uint32_t node);
+  void HomingFailed(const Target& t);
   void LegDone(const Target& t);
 
   Twist RunMode();
@@ -174,6 +186,7 @@ StepOutput Stepper::Run() {
   ++s().steps;
 
   odom_fresh_ = Fresh(in_.odom.valid, in_.odom.stamp, now_, p_.odom_timeout_s);
+  if (odom_fresh_) s().odom_since_pin_m += std::fabs(in_.odom.v_mps) * dt_;
   grid_fresh_ = Fresh(in_.obstacles.valid, in_.obstacles.stamp, now_, p_.obstacle_timeout_s);
   const bool motor_fresh = Fresh(in_.motor.valid, in_.motor.stamp, now_, p_.motor_timeout_s);
   motor_ok_ = motor_fresh && in_.motor.operational && !in_.motor.fault;
@@ -355,7 +368,13 @@ void Stepper::AcceptRoute(const Route& r) {
   }
   s().route = r;
   if (s().route.start_node == kNoNode) s().route.start_node = s().current_node;
-  s().leg_index = p_.stabilize_at_start ? -1 : 0;
+  // After a failure passed on odometry the robot is not at the start node: no start homing.
+  // When homing failed at the goal it is homed onto again, with its heading.
+  const bool rehome = s().rehome_goal && s().route.start_node == s().goal_node;
+  if (rehome) s().route.start_has_heading = true;
+  s().leg_index = rehome || (p_.stabilize_at_start && !s().skip_start_homing) ? -1 : 0;
+  s().skip_start_homing = false;
+  s().rehome_goal = false;
   if (s().leg_index == 0 && r.num_legs == 0) {
     s().current_node = s().goal_node;
     Log(Event::kGoalReached, Reason::kGoalReached, s().goal_node);
@@ -365,8 +384,18 @@ void Stepper::AcceptRoute(const Route& r) {
   EnterPhase(s().leg_index < 0 ? Phase::kPoseStabilization : Phase::kAlignment);
 }
 
-void Stepper::HomingFailed(uint32_t node) {
+void Stepper::HomingFailed(const Target& t) {
+  const uint32_t node = t.node;
   Log(Event::kHomingFailed, Reason::kHomingFailed, node);
+  if (t.pass_through && OdometryTrusted()) {
+    // Homing at a node the route only passes was to re-anchor odometry; odometry is still good
+    // enough to drive on to the next node, whose homing anchors it again. (Relocalizing here
+    // would ask the camera that just failed to see this place.)
+    s().current_node = node;
+    ++s().leg_index;
+    EnterPhase(Phase::kAlignment);
+    return;
+  }
   ++s().relocalize_attempts;
   if (s().relocalize_attempts > p_.relocalize_max_attempts) {
     EnterMode(Mode::kReady, Reason::kRelocalizeExhausted);
@@ -374,12 +403,16 @@ void Stepper::HomingFailed(uint32_t node) {
   }
   // Relocalize (the node we believed in may have moved or be occluded), then replan.
   const uint32_t goal = s().goal_node;
+  const bool trusted = OdometryTrusted();
   StartLocalizing();
   s().has_goal = true;
   s().goal_node = goal;
   s().reason = Reason::kHomingFailed;
-  s().map_pose_known = false;
   s().current_node = kNoNode;
+  // With trusted odometry the map pose is kept: if localization cannot tell the place either,
+  // the replan starts from the node homing was at (see RunLocalizing).
+  s().map_pose_known = trusted;
+  s().fallback_node = trusted ? node : kNoNode;
 }
 
 void Stepper::LegDone(const Target& t) {
@@ -471,7 +504,17 @@ Twist Stepper::RunLocalizing() {
       Log(Event::kLocalizationFailed, Reason::kLocalizationFailed,
           r.num_candidates > 0 ? r.candidates[0] : kNoNode,
           r.num_candidates > 1 ? r.candidates[1] : kNoNode);
-      if (s().has_goal && s().relocalize_attempts < p_.relocalize_max_attempts) {
+      if (s().has_goal && s().fallback_node != kNoNode && OdometryTrusted()) {
+        // Odometry still knows where we are: replan from the node homing failed at. At the
+        // goal itself that homes onto it again (start stabilization); elsewhere the route
+        // leaves from the odometry pose.
+        s().current_node = s().fallback_node;
+        s().fallback_node = kNoNode;
+        s().reason = Reason::kLocalizationFailed;
+        StartPlanning();
+        s().skip_start_homing = s().current_node != s().goal_node;
+        s().rehome_goal = s().current_node == s().goal_node;
+      } else if (s().has_goal && s().relocalize_attempts < p_.relocalize_max_attempts) {
         // On a mission: ask again (people may have been in the way of the panorama).
         ++s().relocalize_attempts;
         const uint32_t goal = s().goal_node;
@@ -553,7 +596,7 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
   }
   s().phase_elapsed_s += dt_;
   if (s().phase_elapsed_s > p_.gp_leg_timeout_s) {
-    HomingFailed(t.node);
+    HomingFailed(t);
     return {};
   }
   const double bearing = WrapAngle(std::atan2(dy, dx) - m.theta_rad);
@@ -609,13 +652,13 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   const bool fresh = Fresh(v.valid, v.stamp, now_, p_.camera_timeout_s) && v.node == t.node;
   s().phase_elapsed_s += dt_;
   if (s().phase_elapsed_s > p_.homing_timeout_s) {
-    HomingFailed(t.node);
+    HomingFailed(t);
     return {};
   }
   if (!fresh || v.positive_matches < p_.homing_min_matches) {
     s().hold = fresh ? Reason::kTooFewMatches : Reason::kCameraStale;
     s().lost_s += dt_;
-    if (s().lost_s > p_.homing_fail_timeout_s) HomingFailed(t.node);
+    if (s().lost_s > p_.homing_fail_timeout_s) HomingFailed(t);
     return {};
   }
   s().lost_s = 0;
@@ -635,9 +678,11 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   // Hysteresis: settle below the enter threshold, unsettle only above the exit threshold, so
   // noise around one threshold cannot make the robot start and stop.
   const double err = v.homing_error;
-  if (err <= p_.homing_done_enter_error) {
+  const double enter = t.pass_through ? p_.waypoint_done_enter_error : p_.homing_done_enter_error;
+  const double exit = t.pass_through ? p_.waypoint_done_exit_error : p_.homing_done_exit_error;
+  if (err <= enter) {
     s().settled = true;
-  } else if (err > p_.homing_done_exit_error) {
+  } else if (err > exit) {
     s().settled = false;
     s().converged_cycles = 0;
   }

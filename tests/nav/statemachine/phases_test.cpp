@@ -314,6 +314,7 @@ TEST(PhasesTest, HomingFailureRelocalizesAndReplans) {
 TEST(PhasesTest, RelocalizationAttemptsAreBounded) {
   Harness h;
   h.p.relocalize_max_attempts = 1;
+  h.p.odometry_trust_distance_m = 0;  // no driving on by odometry: every failure relocalizes
   h.ToPoseStabilization();
   h.p.stabilize_at_start = true;
   for (int attempt = 0; attempt < 2; ++attempt) {
@@ -389,6 +390,77 @@ TEST(PhasesTest, HomingSlowsForAnObstacleInTheWay) {
   h.ClearGrid();
   h.Steps(30);
   EXPECT_GT(h.out.wheels.v_mps, 0);
+}
+
+// A node the route only passes through re-anchors odometry; when its homing fails and odometry
+// is still trusted, the robot drives on to the next node instead of relocalizing.
+TEST(PhasesTest, PassThroughHomingFailureDrivesOnToTheNextNode) {
+  Harness h;
+  h.p.stabilize_at_start = false;
+  h.ToPlanning(3);
+  Route r = h.OneLegRoute(Pose2{2, 0, 0});
+  r.num_legs = 2;
+  r.legs[0].has_target_heading = false;
+  r.legs[1].to_node = 3;
+  r.legs[1].target = Pose2{2, 2, M_PI / 2};
+  h.SendRoute(r);
+  h.Steps(h.p.align_hold_cycles);
+  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  h.in.odom.pose = Pose2{1.9, 0.0, 0.0};  // within the arrival bound by odometry
+  h.SeeNode(2, 5, 0.5);                   // but too few matches to home
+  h.Step();
+  ASSERT_EQ(h.s.phase, Phase::kPoseStabilization);
+  h.ClearEffects();
+  h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+  ASSERT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
+  EXPECT_EQ(h.s.mode, Mode::kNavigating);
+  EXPECT_EQ(h.s.leg_index, 1);
+  EXPECT_EQ(h.s.phase, Phase::kAlignment);
+  EXPECT_EQ(h.Last(EffectKind::kLocalize), nullptr);
+  EXPECT_EQ(h.s.relocalize_attempts, 0);
+}
+
+// Homing at the goal fails and localization cannot tell the place either: with trusted
+// odometry the robot replans from the goal node and homes onto it again.
+TEST(PhasesTest, FailedLocalizationAfterGoalHomingFailureHomesAgain) {
+  Harness h;
+  h.ToPoseStabilization();
+  h.SeeNode(2, 5, 0.5);
+  h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+  ASSERT_EQ(h.s.mode, Mode::kLocalizing);
+  EXPECT_TRUE(h.s.map_pose_known);  // odometry still knows roughly where the robot is
+  h.ClearEffects();
+  h.in.localization.request_id = h.s.pending_localize_request;
+  h.in.localization.accepted = false;
+  h.Step();
+  EXPECT_EQ(h.s.mode, Mode::kNavigating);
+  ASSERT_EQ(h.s.phase, Phase::kPlanning);
+  const Effect plan = h.Get(EffectKind::kPlanRoute);
+  EXPECT_EQ(plan.node, 2u);
+  EXPECT_EQ(plan.other_node, 2u);
+  Route r;
+  r.request_id = plan.request_id;
+  r.found = true;
+  r.start_node = 2;
+  r.start_pose = Pose2{2, 0, 0};
+  h.SendRoute(r);
+  EXPECT_EQ(h.s.phase, Phase::kPoseStabilization);
+  EXPECT_EQ(h.s.leg_index, -1);
+}
+
+// Beyond the trusted distance a failure relocalizes and a failed localization asks again.
+TEST(PhasesTest, UntrustedOdometryRelocalizes) {
+  Harness h;
+  h.p.odometry_trust_distance_m = 0;
+  h.ToPoseStabilization();
+  h.SeeNode(2, 5, 0.5);
+  h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+  ASSERT_EQ(h.s.mode, Mode::kLocalizing);
+  EXPECT_FALSE(h.s.map_pose_known);
+  h.in.localization.request_id = h.s.pending_localize_request;
+  h.in.localization.accepted = false;
+  h.Step();
+  EXPECT_EQ(h.s.mode, Mode::kLocalizing);
 }
 
 }  // namespace
