@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "daemon/services/sim_stereo_mount.h"
+
 namespace omninav::roam {
 namespace {
 
@@ -25,26 +27,6 @@ sim::SimDriveOptions DriveOptions(uint8_t node, const RobotOptions& r, uint64_t 
   o.plant.encoder_noise_counts = 0.5;
   o.plant.seed = r.seed * 7919 + salt;
   return o;
-}
-
-obstacle::StereoCalibration StereoCalib(const sim::StereoOptions& s) {
-  obstacle::StereoCalibration c;
-  c.fx_px = s.intrinsics.fx_px;
-  c.fy_px = s.intrinsics.fy_px;
-  c.cx_px = s.intrinsics.cx_px;
-  c.cy_px = s.intrinsics.cy_px;
-  c.baseline_m = s.baseline_m;
-  c.width_px = s.intrinsics.width_px;
-  c.height_px = s.intrinsics.height_px;
-  return c;
-}
-
-obstacle::StereoHeadMount StereoMount(const sim::StereoOptions& s) {
-  obstacle::StereoHeadMount m;
-  m.pan_axis_x_m = s.mount_forward_m;
-  m.tilt_axis_height_m = s.height_m;
-  m.camera_left_m = s.baseline_m / 2;  // the renderer puts the left camera half a baseline left
-  return m;
 }
 
 }  // namespace
@@ -91,8 +73,8 @@ Result<std::unique_ptr<RoamRobot>> RoamRobot::Create(const std::string& world_pa
   const sim::StereoOptions& so = r->stereo_->options();
   obstacle::StereoObstacleParams sp;
   if (Status s = sp.Validate(); !s.ok()) return s;
-  r->mapper_ =
-      std::make_unique<obstacle::StereoObstacleMapper>(StereoCalib(so), StereoMount(so), sp);
+  r->mapper_ = std::make_unique<obstacle::StereoObstacleMapper>(services::SimStereoCalibration(so),
+                                                                services::SimStereoMount(so), sp);
   return r;
 }
 

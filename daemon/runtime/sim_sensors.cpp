@@ -4,31 +4,13 @@
 
 #include <opencv2/core.hpp>
 
+#include "daemon/services/sim_stereo_mount.h"
 #include "drivers/base/log.h"
 
 namespace omninav {
 namespace {
 constexpr const char* kLog = "sim";
 
-obstacle::StereoCalibration CalibrationOf(const sim::StereoOptions& s) {
-  obstacle::StereoCalibration c;
-  c.fx_px = s.intrinsics.fx_px;
-  c.fy_px = s.intrinsics.fy_px;
-  c.cx_px = s.intrinsics.cx_px;
-  c.cy_px = s.intrinsics.cy_px;
-  c.baseline_m = s.baseline_m;
-  c.width_px = s.intrinsics.width_px;
-  c.height_px = s.intrinsics.height_px;
-  return c;
-}
-
-obstacle::StereoHeadMount MountOf(const sim::StereoOptions& s) {
-  obstacle::StereoHeadMount m;
-  m.pan_axis_x_m = s.mount_forward_m;
-  m.tilt_axis_height_m = s.height_m;
-  m.camera_left_m = s.baseline_m / 2;  // the renderer's left camera sits half a baseline left
-  return m;
-}
 }  // namespace
 
 bool SensorSlot::WaitRequest(uint64_t taken, const std::atomic<bool>& stop) const {
@@ -100,8 +82,8 @@ Result<std::unique_ptr<SimSensors>> SimSensors::Create(const sim::World& world,
     obstacle::StereoObstacleParams sp;
     sp.max_range_m = config.stereo.max_range_m;
     if (Status st = sp.Validate(); !st.ok()) return Status::Invalid("[stereo]: " + st.message());
-    s->mapper_ =
-        std::make_unique<obstacle::StereoObstacleMapper>(CalibrationOf(so), MountOf(so), sp);
+    s->mapper_ = std::make_unique<obstacle::StereoObstacleMapper>(
+        services::SimStereoCalibration(so), services::SimStereoMount(so), sp);
     s->stereo_people_ = std::make_unique<sim::PeopleSim>(world, config.sim.people,
                                                          world.people.seed + config.sim.seed * 31);
   }
