@@ -16,6 +16,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "drivers/base/clock.h"
@@ -64,6 +65,10 @@ class Child {
   int stop() {
     if (pid_ <= 0) return -1;
     ::kill(pid_, SIGTERM);
+    return wait();
+  }
+  int wait() {
+    if (pid_ <= 0) return -1;
     int status = 0;
     ::waitpid(pid_, &status, 0);
     pid_ = -1;
@@ -73,6 +78,23 @@ class Child {
  private:
   pid_t pid_ = -1;
 };
+
+// candump binds its socket some time after the spawn, and in the emulated VM that can be after
+// the master's first NMT resets, which the trace checks then miss. So a marker frame (an id no
+// CANopen node here uses) is sent until it shows up in the log; candump -L flushes every line.
+bool WaitForCandump(const std::string& log) {
+  for (int attempt = 0; attempt < 200; ++attempt) {
+    Child send({"cansend", kIface, "7F0#CA"});
+    if (!send.ok()) return false;
+    send.wait();
+    std::this_thread::sleep_for(milliseconds(50));
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    if (ss.str().find("7F0#CA") != std::string::npos) return true;
+  }
+  return false;
+}
 
 // A number from the simdrive's one-line JSON status file.
 double StatusNumber(const std::string& path, const std::string& key) {
@@ -221,6 +243,7 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   // frame it drops (the heartbeat-loss EMCY, say) would fail the trace checks for nothing.
   Child candump({"candump", "-L", "-r", "4194304", std::string(kIface) + ",0:0,#FFFFFFFF"}, log);
   ASSERT_TRUE(candump.ok()) << "candump (can-utils) not found";
+  ASSERT_TRUE(WaitForCandump(log)) << "candump recorded no marker frame in 10 s";
   const std::string simdrive = BuildDir() + "/bin/omninav-simdrive";
   Child d1({simdrive, "--bus", kIface, "--node", "1", "--status-file", st1, "--report-ms", "20"});
   Child d2({simdrive, "--bus", kIface, "--node", "2", "--status-file", st2, "--report-ms", "20"});
@@ -390,6 +413,7 @@ TEST(MotorHil, PanHeadInProfilePositionModeOnVcan0) {
   // frame it drops (the heartbeat-loss EMCY, say) would fail the trace checks for nothing.
   Child candump({"candump", "-L", "-r", "4194304", std::string(kIface) + ",0:0,#FFFFFFFF"}, log);
   ASSERT_TRUE(candump.ok()) << "candump (can-utils) not found";
+  ASSERT_TRUE(WaitForCandump(log)) << "candump recorded no marker frame in 10 s";
   const std::string simdrive = BuildDir() + "/bin/omninav-simdrive";
   Child d1({simdrive, "--bus", kIface, "--node", "1", "--status-file", st[0]});
   Child d2({simdrive, "--bus", kIface, "--node", "2", "--status-file", st[1]});
