@@ -309,6 +309,12 @@ void ReadCan(TableReader& r, CanConfig& c, std::vector<std::string>* errors) {
   r.Integer("heartbeat_period_ms", &c.heartbeat_period_ms, 10, 10000);
   r.Integer("drive_heartbeat_timeout_ms", &c.drive_heartbeat_timeout_ms, 20, 60000);
   r.Integer("cmd_timeout_ms", &c.cmd_timeout_ms, 10, 10000);
+  r.Integer("drive_heartbeat_period_ms", &c.drive_heartbeat_period_ms, 10, 10000);
+  r.Integer("drive_lost_timeout_ms", &c.drive_lost_timeout_ms, 20, 60000);
+  r.Integer("odometry_timeout_ms", &c.odometry_timeout_ms, 5, 10000);
+  r.Integer("sdo_timeout_ms", &c.sdo_timeout_ms, 5, 10000);
+  r.Integer("boot_timeout_ms", &c.boot_timeout_ms, 10, 60000);
+  r.Integer("start_timeout_ms", &c.start_timeout_ms, 10, 60000);
   r.Real("wheel_radius_m", &c.wheel_radius_m, 0.0, 1.0, true);
   r.Real("track_width_m", &c.track_width_m, 0.0, 5.0, true);
   r.Integer("counts_per_rev", &c.counts_per_rev, 1, int64_t{1} << 30);
@@ -325,6 +331,14 @@ void ReadCan(TableReader& r, CanConfig& c, std::vector<std::string>* errors) {
     errors->push_back(
         "[can] drive_heartbeat_timeout_ms must be longer than heartbeat_period_ms (else the "
         "drives fault on a healthy bus)");
+  if (c.drive_lost_timeout_ms <= c.drive_heartbeat_period_ms)
+    errors->push_back(
+        "[can] drive_lost_timeout_ms must be longer than drive_heartbeat_period_ms (else a "
+        "healthy drive reads as lost)");
+  if (c.odometry_timeout_ms <= c.sync_period_ms)
+    errors->push_back(
+        "[can] odometry_timeout_ms must be longer than sync_period_ms (the odometry arrives "
+        "once per SYNC)");
 }
 
 void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {

@@ -86,6 +86,14 @@ struct CanConfig {
   int64_t heartbeat_period_ms = 100;
   int64_t drive_heartbeat_timeout_ms = 300;  // consumer time programmed into the drives
   int64_t cmd_timeout_ms = 200;              // stale wheel commands are replaced by zero
+  // The master's side of the link (defaults are drivers/motor's; stretch them for an emulated
+  // VM, never on a robot without a reason).
+  int64_t drive_heartbeat_period_ms = 100;  // producer heartbeat programmed into the drives
+  int64_t drive_lost_timeout_ms = 350;      // no drive heartbeat this long: the drive is lost
+  int64_t odometry_timeout_ms = 50;         // no TPDO2 this long: the wheels are held
+  int64_t sdo_timeout_ms = 50;              // per SDO transfer during configuration
+  int64_t boot_timeout_ms = 1000;           // NMT reset -> boot-up
+  int64_t start_timeout_ms = 500;           // NMT start -> operational
   double wheel_radius_m = 0.08;
   double track_width_m = 0.40;
   int64_t counts_per_rev = 4096;  // encoder counts per wheel revolution (after the gearbox)

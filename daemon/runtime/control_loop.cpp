@@ -266,7 +266,10 @@ void ControlLoop::Step(Timestamp now) {
   const sm::StepOutput out = sm::Step(sm_, in, now, options_.params);
   sm_ = out.state;
   pan_rad_ = out.pan_target_rad;
-  if (motion_) motion_->Command(out.wheels.v_mps, out.wheels.w_radps, now);
+  if (motion_) {
+    motion_->CommandPan(pan_rad_, now);
+    motion_->Command(out.wheels.v_mps, out.wheels.w_radps, now);
+  }
   state_.v_mps = out.wheels.v_mps;
   state_.w_radps = out.wheels.w_radps;
   if (in.odom.valid) last_odom_ = in.odom;

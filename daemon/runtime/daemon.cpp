@@ -15,6 +15,8 @@
 #include <deque>
 #include <map>
 
+#include "daemon/runtime/drive_inputs.h"
+#include "daemon/runtime/robot_drive.h"
 #include "daemon/runtime/sim_robot.h"
 #include "drivers/base/log.h"
 #include "nav/map/map_export.h"
@@ -57,6 +59,43 @@ json SnapshotJson(const StateSnapshot& s, bool simulation, const char* realtime,
                   {"overruns", s.overruns},
                   {"max_overrun_ms", s.max_overrun_ms},
                   {"last_period_ms", s.last_period_ms}};
+  return j;
+}
+
+json DriveJson(const motor::DriveStatus& d) {
+  return {{"node", d.node_id},
+          {"link", motor::ToString(d.link)},
+          {"nmt", motor::ToString(d.nmt)},
+          {"power", motor::ToString(d.power)},
+          {"statusword", d.statusword},
+          {"target_velocity", d.target_velocity},
+          {"position", d.position},
+          {"velocity", d.velocity},
+          {"last_emcy_code", d.last_emcy_code},
+          {"boot_ups", d.boot_ups},
+          {"faults", d.faults},
+          {"heartbeat_losses", d.heartbeat_losses}};
+}
+
+// Robot mode: the CiA 402 master's view of the drives, as the CAN thread last published it.
+json DrivesJson(const motor::MotorState& m) {
+  const sm::MotorInput in = ToMotorInput(m);
+  json j = {{"operational", in.operational},
+            {"fault", in.fault},
+            {"motion_allowed", m.motion_allowed},
+            {"stop_reasons", m.stop_reasons},
+            {"bus_off", m.bus_off},
+            {"left", DriveJson(m.drives[0])},
+            {"right", DriveJson(m.drives[1])},
+            {"sync_sent", m.counters.sync_sent},
+            {"rpdo_sent", m.counters.rpdo_sent},
+            {"frames_received", m.counters.frames_received},
+            {"tx_errors", m.counters.tx_errors}};
+  if (m.head.present) {
+    j["head"] = DriveJson(m.head_drive);
+    j["head"]["position_rad"] = m.head.position_rad;
+    j["head"]["motion_allowed"] = m.head.motion_allowed;
+  }
   return j;
 }
 
@@ -106,9 +145,11 @@ class Daemon::Handler : public RequestHandler {
                                                     "the control loop has not started yet"));
           return;
         }
-        server.Send(client, protocol::FormatOk(
-                                r.id, SnapshotJson(*s, d_.config_.simulation(), d_.realtime_name(),
-                                                   d_.config_.daemon.control_rate_hz)));
+        json j = SnapshotJson(*s, d_.config_.simulation(), d_.realtime_name(),
+                              d_.config_.daemon.control_rate_hz);
+        if (d_.robot_drive_)
+          if (auto m = d_.robot_drive_->motor_state()) j["drives"] = DrivesJson(*m);
+        server.Send(client, protocol::FormatOk(r.id, j));
         return;
       }
       case Command::kNodes:
@@ -351,9 +392,20 @@ Status Daemon::Start() {
     if (!robot) return robot.take_status();
     motion_ = std::move(*robot);
   } else {
-    OMNI_WARN(kLog,
-              "robot mode: the SocketCAN drive thread is not wired in yet; the wheels are "
-              "held (motor_status_stale)");
+    // The CAN thread starts here: the master brings the drives up while the rest starts.
+    RobotDriveOptions ro;
+    ro.realtime = config_.daemon.realtime;
+    ro.realtime_priority = config_.daemon.realtime_priority;
+    ro.on_realtime = [this](bool granted) {
+      if (!granted) can_realtime_refused_.store(true);
+    };
+    auto drive = RobotDrive::Open(config_, *clock_, std::move(ro));
+    if (!drive) return drive.take_status();
+    robot_drive_ = drive->get();
+    motion_ = std::move(*drive);
+    OMNI_INFO(kLog, "robot mode: CiA 402 master on %s (nodes %d, %d%s)",
+              config_.can.interface.c_str(), config_.can.left_node_id, config_.can.right_node_id,
+              config_.can.head_node_id ? ", pan head" : "");
   }
   if (Status s = StartPerception(); !s.ok()) return s;
   if (sensors_) {
@@ -473,6 +525,7 @@ void Daemon::StopPerception() {
 }
 
 const char* Daemon::realtime_name() const {
+  if (can_realtime_refused_.load()) return "degraded";
   switch (realtime_.load()) {
     case kRtOn:
       return "on";
@@ -491,7 +544,8 @@ std::string Daemon::StatusLine(const StateSnapshot& s) const {
   std::snprintf(buf, sizeof(buf), " pose %.2f,%.2f,%.0fdeg", s.x_m, s.y_m,
                 s.theta_rad * 57.29577951308232);
   line += buf;
-  if (realtime_.load() == kRtDegraded) line += " (realtime degraded)";
+  if (realtime_.load() == kRtDegraded || can_realtime_refused_.load())
+    line += " (realtime degraded)";
   return line;
 }
 

@@ -33,6 +33,8 @@
 
 namespace omninav {
 
+class RobotDrive;
+
 // The state machine's tunables from the config's [nav] section.
 sm::Params ParamsFromConfig(const Config& config);
 
@@ -74,11 +76,13 @@ class Daemon {
   // server thread.
   enum Realtime : int { kRtOff = 0, kRtOn = 1, kRtDegraded = 2 };
   std::atomic<int> realtime_{kRtOff};
+  std::atomic<bool> can_realtime_refused_{false};  // written by the CAN thread
   const char* realtime_name() const;
 
   std::unique_ptr<Clock> clock_;
   std::unique_ptr<sim::World> world_;
   std::unique_ptr<MotionBackend> motion_;
+  RobotDrive* robot_drive_ = nullptr;  // motion_ in robot mode (status reads its mailbox)
   std::unique_ptr<CommandQueue> commands_;
   std::unique_ptr<ReplyQueue> replies_;
   std::unique_ptr<Perception> perception_;

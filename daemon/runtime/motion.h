@@ -27,6 +27,12 @@ class MotionBackend {
   virtual sm::MotorInput motor() const = 0;
   // Body twist; converted to wheel speeds with the configured geometry.
   virtual void Command(double v_mps, double w_radps, Timestamp now) = 0;
+  // The stereo pan head's target (rad, positive = left); called before Command() each cycle.
+  // Backends without a head ignore it.
+  virtual void CommandPan(double pan_rad, Timestamp now) {
+    (void)pan_rad;
+    (void)now;
+  }
   // Quick stop and disable; called once when the loop ends.
   virtual void Shutdown(Timestamp now) = 0;
   virtual TruthSample truth() const { return {}; }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "daemon/runtime/drive_inputs.h"
+
 namespace omninav {
 namespace {
 constexpr Duration kCanTick = std::chrono::milliseconds(1);
@@ -40,6 +42,12 @@ motor::DiffDriveOptions MasterOptionsFromConfig(const CanConfig& can, double con
   o.master_heartbeat = std::chrono::milliseconds(can.heartbeat_period_ms);
   o.drive_consumer_timeout_ms = static_cast<uint16_t>(can.drive_heartbeat_timeout_ms);
   o.command_timeout = std::chrono::milliseconds(can.cmd_timeout_ms);
+  o.drive_heartbeat_ms = static_cast<uint16_t>(can.drive_heartbeat_period_ms);
+  o.drive_heartbeat_timeout = std::chrono::milliseconds(can.drive_lost_timeout_ms);
+  o.odometry_timeout = std::chrono::milliseconds(can.odometry_timeout_ms);
+  o.sdo_timeout = std::chrono::milliseconds(can.sdo_timeout_ms);
+  o.boot_timeout = std::chrono::milliseconds(can.boot_timeout_ms);
+  o.start_timeout = std::chrono::milliseconds(can.start_timeout_ms);
   o.max_wheel_speed_radps = can.max_wheel_speed_mps / can.wheel_radius_m;
   o.geometry.max_wheel_speed_radps =
       std::max(o.geometry.max_wheel_speed_radps, 1.5 * o.max_wheel_speed_radps);
@@ -101,37 +109,17 @@ void SimRobot::Advance(Timestamp t) {
 }
 
 sm::OdometryInput SimRobot::odometry() const {
-  const motor::Odometry o = master_.odometry();
-  sm::OdometryInput in;
-  in.valid = o.valid;
-  in.pose.x_m = o.x_m;
-  in.pose.y_m = o.y_m;
-  in.pose.theta_rad = o.theta_rad;
-  in.v_mps = o.v_mps;
-  in.w_radps = o.omega_radps;
-  in.stamp = o.stamp;
-  return in;
+  return ToOdometryInput(master_.odometry());
 }
 
 sm::MotorInput SimRobot::motor() const {
-  const motor::MotorState s = master_.state();
-  sm::MotorInput in;
-  in.valid = s.phase == motor::MasterPhase::kRunning;
-  const uint32_t fault_bits =
-      motor::stop::kDriveFault | motor::stop::kBusOff | motor::stop::kDriveLost;
-  in.fault = (s.stop_reasons & fault_bits) != 0;
-  in.operational = (s.stop_reasons & (motor::stop::kDriveNotReady | motor::stop::kNotEnabled |
-                                      motor::stop::kNotRunning | fault_bits)) == 0;
-  in.fault_code =
-      s.drives[0].last_emcy_code ? s.drives[0].last_emcy_code : s.drives[1].last_emcy_code;
-  in.stamp = s.stamp;
-  return in;
+  return ToMotorInput(master_.state());
 }
 
 void SimRobot::Command(double v_mps, double w_radps, Timestamp now) {
-  const auto& g = mo_.geometry;
-  left_radps_ = (v_mps - w_radps * g.track_m / 2) / g.wheel_radius_m;
-  right_radps_ = (v_mps + w_radps * g.track_m / 2) / g.wheel_radius_m;
+  const WheelSpeeds w = TwistToWheels(mo_.geometry, v_mps, w_radps);
+  left_radps_ = w.left_radps;
+  right_radps_ = w.right_radps;
   command_time_ = now;
 }
 

@@ -45,7 +45,7 @@ class SimRobot final : public MotionBackend {
   TruthSample truth() const override;
 
   // The stereo pan head (no-ops / !present without one). Control thread, like the rest.
-  void CommandPan(double pan_rad, Timestamp now);
+  void CommandPan(double pan_rad, Timestamp now) override;
   motor::PanHeadState head() const { return master_.head_state(); }
 
   const motor::DiffDriveMaster& master() const { return master_; }

@@ -22,3 +22,6 @@ omninav_add_test(test_daemon_navigation LABELS sim SOURCES daemon_navigation_tes
 target_compile_definitions(test_daemon_navigation PRIVATE
   OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OMNINAV_TEST_BUILD_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(test_daemon_navigation omninavd omninav)
+# Robot mode's CAN thread (RobotDrive) against simulated drives on an in-process bus, real clock.
+omninav_add_test(test_robot_drive LABELS unit SOURCES robot_drive_test.cpp
+  LIBS omninav_runtime omninav_sim_drive omninav_can)
