@@ -1,4 +1,5 @@
-# daemon: omninavd, omninav CLI, omninav-bench, omninav-simdrive (thin mains over the libraries).
+# daemon: omninavd, omninav CLI, omninav-bench, omninav-simdrive, omninav-simcam (thin mains over
+# the libraries).
 add_subdirectory(services)
 add_subdirectory(config)
 add_subdirectory(server)
@@ -7,4 +8,5 @@ add_subdirectory(runtime)
 add_subdirectory(omninavd)
 add_subdirectory(bench)
 add_subdirectory(simdrive)
+add_subdirectory(simcam)
 add_subdirectory(maptool)

@@ -5,5 +5,5 @@ target_include_directories(omninav_runtime PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omninav_runtime PUBLIC omninav_base omninav_config omninav_server
   omninav_protocol omninav_queues omninav_statemachine omninav_motor omninav_can omninav_sim_drive
   omninav_sim_world omninav_services omninav_obstacle_stereo omninav_map_tools
-  PRIVATE omninav_opencv_vision)
+  PRIVATE omninav_v4l2 omninav_opencv_vision)
 omninav_target_defaults(omninav_runtime)

@@ -19,6 +19,7 @@
 #include "daemon/runtime/robot_drive.h"
 #include "daemon/runtime/sim_robot.h"
 #include "drivers/base/log.h"
+#include "drivers/camera/v4l2_camera.h"
 #include "nav/map/map_export.h"
 #include "nav/map/topo_map.h"
 
@@ -149,6 +150,7 @@ class Daemon::Handler : public RequestHandler {
                               d_.config_.daemon.control_rate_hz);
         if (d_.robot_drive_)
           if (auto m = d_.robot_drive_->motor_state()) j["drives"] = DrivesJson(*m);
+        if (d_.vision_) j["camera"] = d_.CameraJson();
         server.Send(client, protocol::FormatOk(r.id, j));
         return;
       }
@@ -486,12 +488,7 @@ Status Daemon::StartPerception() {
     pthread_setname_np(pthread_self(), "omni-storage");
     storage_->Run();
   });
-  if (!config_.simulation()) {
-    OMNI_WARN(kLog,
-              "robot mode: the V4L2 omni camera and stereo threads are not wired in yet; node "
-              "add, localize and homing time out");
-    return Status::Ok();
-  }
+  if (!config_.simulation()) return StartRobotCamera();
   auto sensors = SimSensors::Create(*world_, config_, *perception_);
   if (!sensors) return sensors.take_status();
   sensors_ = std::move(*sensors);
@@ -515,6 +512,36 @@ Status Daemon::StartPerception() {
   return Status::Ok();
 }
 
+// Robot mode: the omni camera on V4L2 feeds the vision thread, which opens it (and keeps
+// retrying while it is absent, and reconnects when it goes away).
+Status Daemon::StartRobotCamera() {
+  V4l2CameraOptions co;
+  co.device = config_.camera.device;
+  co.width_px = config_.camera.width_px;
+  co.height_px = config_.camera.height_px;
+  co.frame_rate_hz = config_.camera.fps;
+  // Silence for longer than twice the stale time means the camera is gone: reopen it. (The
+  // stall clock runs while a frame is being processed too, so it must exceed the vision's
+  // per-frame time.)
+  co.stall_timeout = std::max<Duration>(
+      std::chrono::seconds(2), 2 * std::chrono::milliseconds(config_.camera.stale_timeout_ms));
+  camera_ = std::make_unique<V4l2Camera>(co);
+  auto features = services::PanoramaFeatures::Create(config_.camera.omni);
+  if (!features) return features.take_status();
+  VisionWorker::Options vo;
+  vision_ = std::make_unique<VisionWorker>(*perception_, catalog_, *camera_, std::move(*features),
+                                           std::move(vo));
+  vision_thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), "omni-vision");
+    vision_->Run();
+  });
+  if (config_.stereo.enabled)
+    OMNI_WARN(kLog,
+              "robot mode: the stereo pair over V4L2 is not wired in yet; no obstacle grid "
+              "(set [stereo] enabled = false to silence this)");
+  return Status::Ok();
+}
+
 void Daemon::StopPerception() {
   if (sensors_) sensors_->RequestStop();
   if (vision_) vision_->RequestStop();
@@ -522,6 +549,18 @@ void Daemon::StopPerception() {
   if (stereo_thread_.joinable()) stereo_thread_.join();
   if (storage_) storage_->RequestStop();
   if (storage_thread_.joinable()) storage_thread_.join();
+}
+
+nlohmann::json Daemon::CameraJson() const {
+  const double stale_s = static_cast<double>(config_.camera.stale_timeout_ms) / 1000.0;
+  const auto vs = perception_->vision_status.read();
+  if (!vs || vs->frames == 0)
+    return {{"frames", 0}, {"stale", true}, {"device", config_.camera.device}};
+  const double age_s = ToSeconds(clock_->now() - vs->stamp);
+  return {{"frames", vs->frames},
+          {"age_s", age_s},
+          {"stale", age_s > stale_s},
+          {"device", config_.camera.device}};
 }
 
 const char* Daemon::realtime_name() const {

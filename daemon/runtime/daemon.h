@@ -65,6 +65,9 @@ class Daemon {
   class Handler;
   void StartControlThread();
   Status StartPerception();
+  Status StartRobotCamera();
+  // Status's "camera": frames seen by the vision thread and the newest one's age (server thread).
+  nlohmann::json CameraJson() const;
   void StopPerception();
   std::string StatusLine(const StateSnapshot& s) const;
 
@@ -89,6 +92,7 @@ class Daemon {
   NodeCatalog catalog_;
   std::unique_ptr<StorageWorker> storage_;
   std::unique_ptr<SimSensors> sensors_;
+  std::unique_ptr<FrameSource> camera_;  // robot mode: the omni camera (V4L2)
   std::unique_ptr<VisionWorker> vision_;
   std::thread storage_thread_, vision_thread_, stereo_thread_;
   std::unique_ptr<ControlLoop> control_;

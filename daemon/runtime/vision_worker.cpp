@@ -1,6 +1,7 @@
 #include "daemon/runtime/vision_worker.h"
 
 #include <cmath>
+#include <thread>
 
 #include "daemon/services/localize.h"
 #include "drivers/base/log.h"
@@ -11,9 +12,17 @@ constexpr const char* kLog = "vision";
 }
 
 void VisionWorker::Run() {
-  if (Status s = source_.start(); !s.ok()) {
-    OMNI_ERR(kLog, "omni camera: %s; no visual observations (homing holds)", s.ToString().c_str());
-    return;
+  // A camera that is not there yet (unplugged, its driver loading, a loopback writer not
+  // started) is retried: the daemon runs blind (homing holds) until it appears.
+  for (Status s = source_.start(); !s.ok(); s = source_.start()) {
+    static LogCounter absent;
+    if (absent.first())
+      OMNI_ERR(kLog, "omni camera: %s; no visual observations (homing holds), retrying",
+               s.ToString().c_str());
+    for (int i = 0; i < 10; ++i) {  // a retry interval of 1 s that still stops promptly
+      if (stop_.load(std::memory_order_acquire)) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
   }
   Frame frame;
   LogCounter errors;

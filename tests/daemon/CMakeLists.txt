@@ -25,3 +25,9 @@ add_dependencies(test_daemon_navigation omninavd omninav)
 # Robot mode's CAN thread (RobotDrive) against simulated drives on an in-process bus, real clock.
 omninav_add_test(test_robot_drive LABELS unit SOURCES robot_drive_test.cpp
   LIBS omninav_runtime omninav_sim_drive omninav_can)
+# omninavd in robot mode on vcan0 with omninav-simdrive peers (label hil_guest: inside the HIL VM).
+omninav_add_test(test_omninavd_hil LABELS hil_guest TIMEOUT 600 SOURCES omninavd_hil_test.cpp
+  LIBS omninav_client)
+target_compile_definitions(test_omninavd_hil PRIVATE OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  OMNINAV_TEST_BUILD_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_omninavd_hil omninavd omninav omninav-simdrive)
