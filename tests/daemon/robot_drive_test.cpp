@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <optional>
 #include <thread>
 
 #include "daemon/runtime/robot_drive.h"
@@ -79,6 +80,7 @@ motor::DiffDriveOptions Options() {
   o.geometry.invert_right = true;
   // Generous link timeouts: a loaded CI machine must not read as a dead drive.
   o.drive_heartbeat_timeout = milliseconds(2000);
+  o.drive_consumer_timeout_ms = 3000;  // the drives' view of a silent master
   o.odometry_timeout = milliseconds(500);
   o.sdo_timeout = milliseconds(500);
   o.boot_timeout = milliseconds(3000);
@@ -123,20 +125,26 @@ TEST(RobotDrive, BringUpDriveDeadmanShutdown) {
   EXPECT_EQ(t0->left_power, motor::PowerState::kOperationEnabled);
   EXPECT_EQ(t0->right_power, motor::PowerState::kOperationEnabled);
 
-  // Forward at 0.2 m/s: the left counter counts up, the mirrored right one down, and the
-  // odometry (from the drives' TPDO2 positions) moves forward.
+  // Forward at 0.2 m/s: the left counter counts up, the mirrored right one down (0.2 m/s on an
+  // 8 cm wheel: 2.5 rad/s = 1630 counts/s), and the odometry (from the drives' TPDO2 positions)
+  // moves forward.
   auto forward = [&](Timestamp now) { d.Command(0.2, 0, now); };
+  std::optional<PeerTruth> moving;
+  ASSERT_TRUE(Poll(
+      clock, seconds(10),
+      [&] {
+        moving = peers.truth();
+        return moving && moving->left_counts_per_s > 1000 && moving->right_counts_per_s < -1000;
+      },
+      forward))
+      << "wheels not turning forward";
   ASSERT_TRUE(Poll(
       clock, seconds(10), [&] { return d.odometry().valid && d.odometry().pose.x_m > 0.05; },
       forward))
       << "odometry x " << d.odometry().pose.x_m;
-  const auto moving = peers.truth();
-  ASSERT_TRUE(moving.has_value());
-  // 0.2 m/s on an 8 cm wheel: 2.5 rad/s = 1630 counts/s.
-  EXPECT_GT(moving->left_counts_per_s, 1000);
-  EXPECT_LT(moving->right_counts_per_s, -1000);
   EXPECT_NEAR(d.odometry().pose.y_m, 0.0, 0.01);
   EXPECT_GT(d.odometry().v_mps, 0.1);
+  EXPECT_FALSE(d.motor().fault);
 
   // The control thread goes quiet: the master's deadman zeroes the wheels on its own.
   auto quiet = [](Timestamp) {};
