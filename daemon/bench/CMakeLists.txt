@@ -5,7 +5,8 @@ target_link_libraries(omninav_bench_args PUBLIC omninav_base)
 omninav_target_defaults(omninav_bench_args)
 
 # The simulated robot and the teach-and-roam mission (bench roam, tests/sim, the main job).
-add_library(omninav_roam roam_robot.cpp roam_mission.cpp roam_plots.cpp roam_faults.cpp)
+add_library(omninav_roam roam_robot.cpp roam_mission.cpp roam_plots.cpp roam_faults.cpp
+  run_record.cpp)
 target_include_directories(omninav_roam PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omninav_roam
   PUBLIC omninav_base omninav_can omninav_motor omninav_sim_world omninav_sim_drive
@@ -45,6 +46,7 @@ target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
 target_link_libraries(omninav-bench PRIVATE omninav_homing omninav_vision omninav_homing_grid)
 # mission: teach-and-roam and the fault scenarios (bench_roam.cpp, bench_faults.cpp).
 target_link_libraries(omninav-bench PRIVATE omninav_roam)
+target_sources(omninav-bench PRIVATE bench_plot_run.cpp)
 target_link_libraries(omninav-bench PRIVATE omninav_v4l2)
 target_link_libraries(omninav-bench PRIVATE omninav_motor omninav_sim_drive)
 # map: Dijkstra planning and localization benchmarks (nav/map, nav/localization).

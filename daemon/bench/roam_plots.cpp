@@ -28,12 +28,40 @@ Status Write(const std::filesystem::path& p, const cv::Mat& img) {
 
 }  // namespace
 
+RunRecord RecordOf(const RoamMission& mission) {
+  RoamMission& m = const_cast<RoamMission&>(mission);
+  RunRecord r;
+  r.world = m.robot().world().path;
+  r.sim_seconds = m.robot().sim_seconds();
+  for (const TaughtNode& n : m.nodes())
+    r.nodes.push_back({n.id, n.name, n.true_pose.x_m, n.true_pose.y_m, n.scored && !n.score_ok});
+  r.edges = m.edges();
+  for (const TrajPoint& p : m.trajectory()) r.trajectory.push_back({p.t_s, p.x, p.y, p.target});
+  for (const PhaseSample& p : m.phases()) r.phases.push_back({p.t_s, p.phase});
+  for (const TargetResult& t : m.results())
+    r.targets.push_back({t.index, t.node, t.reached, t.error_cm, t.heading_err_deg, t.start_s,
+                         t.end_s, t.light, t.outcome, t.relocalizations});
+  return r;
+}
+
 Status WritePlots(const RoamMission& m, const std::string& out_dir) {
+  const RunRecord record = RecordOf(m);
+  if (Status s = WritePlots(record, const_cast<RoamMission&>(m).robot().world(), out_dir); !s.ok())
+    return s;
+  // The record too, so the pictures can be drawn again (`omninav-bench plot-run`).
+  const std::filesystem::path path = std::filesystem::path(out_dir) / "run.json";
+  std::ofstream f(path);
+  f << FormatRunRecord(record) << "\n";
+  if (!f) return Status(EIO, "cannot write " + path.string());
+  std::printf("wrote %s\n", path.c_str());
+  return Status::Ok();
+}
+
+Status WritePlots(const RunRecord& m, const sim::World& w, const std::string& out_dir) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) return Status(EIO, "cannot create " + out_dir + ": " + ec.message());
   const std::filesystem::path dir(out_dir);
-  const sim::World& w = const_cast<RoamMission&>(m).robot().world();
 
   // The map.
   sim::FloorPlanOptions fo;
@@ -46,23 +74,22 @@ Status WritePlots(const RoamMission& m, const std::string& out_dir) {
     return cv::Point(static_cast<int>(std::lround((x - lo.x) * fo.pixels_per_m)),
                      static_cast<int>(std::lround((hi.y - y) * fo.pixels_per_m)));
   };
-  const auto& tr = m.trajectory();
+  const auto& tr = m.trajectory;
   for (size_t i = 1; i < tr.size(); ++i) {
     if (tr[i].target != tr[i - 1].target) continue;
     const cv::Scalar c = tr[i].target < 0 ? cv::Scalar(150, 150, 150) : TargetColour(tr[i].target);
-    cv::line(map, px(tr[i - 1].x, tr[i - 1].y), px(tr[i].x, tr[i].y), c, 1, cv::LINE_AA);
+    cv::line(map, px(tr[i - 1].x_m, tr[i - 1].y_m), px(tr[i].x_m, tr[i].y_m), c, 1, cv::LINE_AA);
   }
-  for (const auto& [a, b] : m.edges()) {
-    const TaughtNode* na = m.node(a);
-    const TaughtNode* nb = m.node(b);
+  for (const auto& [a, b] : m.edges) {
+    const RunNode* na = m.node(a);
+    const RunNode* nb = m.node(b);
     if (na && nb)
-      cv::line(map, px(na->true_pose.x_m, na->true_pose.y_m),
-               px(nb->true_pose.x_m, nb->true_pose.y_m), cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+      cv::line(map, px(na->x_m, na->y_m), px(nb->x_m, nb->y_m), cv::Scalar(60, 60, 60), 1,
+               cv::LINE_AA);
   }
-  for (const TaughtNode& n : m.nodes()) {
-    const cv::Scalar c =
-        (!n.scored || n.score_ok) ? cv::Scalar(40, 160, 40) : cv::Scalar(0, 140, 255);
-    const cv::Point p = px(n.true_pose.x_m, n.true_pose.y_m);
+  for (const RunNode& n : m.nodes) {
+    const cv::Scalar c = n.poor ? cv::Scalar(0, 140, 255) : cv::Scalar(40, 160, 40);
+    const cv::Point p = px(n.x_m, n.y_m);
     cv::circle(map, p, 6, c, cv::FILLED, cv::LINE_AA);
     cv::putText(map, std::to_string(n.id), p + cv::Point(7, -7), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
@@ -75,7 +102,7 @@ Status WritePlots(const RoamMission& m, const std::string& out_dir) {
   if (Status s = Write(dir / "roam_map.png", map); !s.ok()) return s;
 
   // Phases over time.
-  const auto& ph = m.phases();
+  const auto& ph = m.phases;
   std::vector<std::string> names = {"READY",
                                     "MAPPING",
                                     "LOCALIZING",
@@ -86,7 +113,7 @@ Status WritePlots(const RoamMission& m, const std::string& out_dir) {
                                     "NAVIGATING/POSE_STABILIZATION",
                                     "STOPPED",
                                     "FAULT"};
-  const double t_end = std::max(1.0, const_cast<RoamMission&>(m).robot().sim_seconds());
+  const double t_end = std::max(1.0, m.sim_seconds);
   const int W = 1400, row = 26, left = 270, H = row * static_cast<int>(names.size()) + 40;
   cv::Mat pic(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   for (size_t i = 0; i < names.size(); ++i) {
@@ -112,7 +139,7 @@ Status WritePlots(const RoamMission& m, const std::string& out_dir) {
   if (Status s = Write(dir / "roam_phases.png", pic); !s.ok()) return s;
 
   // Final errors per target.
-  const auto& rs = m.results();
+  const auto& rs = m.targets;
   const int EW = 1000, EH = 400, el = 60, eb = 40;
   cv::Mat err(EH, EW, CV_8UC3, cv::Scalar(255, 255, 255));
   const double ymax = 20.0;  // cm
@@ -140,7 +167,7 @@ Status WritePlots(const RoamMission& m, const std::string& out_dir) {
   csv << "index,node,light,outcome,reached,error_cm,heading_deg,seconds,relocalizations\n";
   for (const auto& r : rs)
     csv << r.index << "," << r.node << "," << r.light << "," << r.outcome << "," << r.reached << ","
-        << r.error_cm << "," << r.heading_err_deg << "," << (r.end_s - r.start_s) << ","
+        << r.error_cm << "," << r.heading_deg << "," << (r.end_s - r.start_s) << ","
         << r.relocalizations << "\n";
   if (!csv) return Status(EIO, "cannot write roam_targets.csv");
   return Status::Ok();

@@ -11,10 +11,15 @@
 #include <string>
 
 #include "daemon/bench/roam_mission.h"
+#include "daemon/bench/run_record.h"
 #include "drivers/base/status.h"
+#include "drivers/sim/world.h"
 
 namespace omninav::roam {
 
+// `run` must be in `world`'s frame (true poses).
+Status WritePlots(const RunRecord& run, const sim::World& world, const std::string& out_dir);
 Status WritePlots(const RoamMission& mission, const std::string& out_dir);
+RunRecord RecordOf(const RoamMission& mission);
 
 }  // namespace omninav::roam

@@ -11,6 +11,8 @@
 # POSE_STABILIZATION (visual homing). One line per target; a summary and the map at the end.
 #   OMNINAV_WORLD (default etc/worlds/apartment.json), OMNINAV_NODES (route points to teach,
 #   default 8; 0 = all), OMNINAV_TARGETS (default 3), OMNINAV_SEED (default 1),
+#   OMNINAV_LIGHTING (day|night|cycle, default cycle: day and night swap every
+#   OMNINAV_LIGHTING_CYCLE_S simulated seconds, default 300),
 #   OMNINAV_ROAM=1 also runs the in-process `omninav-bench roam` (longer; its own pictures).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -28,7 +30,10 @@ db="$out/map.db"
 rm -f "$db" "$db-wal" "$db-shm"
 # The shipped simulation config, unpaced (the simulated clock runs as fast as the machine allows;
 # the cameras stay in lockstep with it, so the run is the same on any machine).
+# The light cycles between day and night (OMNINAV_LIGHTING=day|night|cycle, default cycle).
 sed -e 's/^speed_up = .*/speed_up = 0.0/' -e "s/^seed = .*/seed = $seed/" \
+  -e "s/^lighting = .*/lighting = \"${OMNINAV_LIGHTING:-cycle}\"/" \
+  -e "s/^lighting_cycle_s = .*/lighting_cycle_s = ${OMNINAV_LIGHTING_CYCLE_S:-300.0}/" \
   "$top/etc/omninav-sim.toml" >"$work/omninav-sim.toml"
 "$build/bin/omninavd" --config "$work/omninav-sim.toml" --world "$world" --db "$db" \
   --socket "$sock" >"$out/omninavd.log" 2>&1 &
@@ -51,8 +56,21 @@ def omninav(*args, check=True):
         sys.exit(f"omninav {' '.join(args)}: exit {r.returncode}: {r.stdout}{r.stderr}")
     return r
 
+# Every status sample goes into the run record (daemon/bench/run_record.h) that
+# `omninav-bench plot-run` draws: the true trajectory and the phases over time.
+record = {"world": world_path, "sim_seconds": 0.0, "nodes": [], "edges": [], "trajectory": [],
+          "phases": [], "targets": []}
+current_target = -1
 def status():
-    return json.loads(omninav("status", "--json").stdout)
+    s = json.loads(omninav("status", "--json").stdout)
+    t = s.get("truth")
+    if t:
+        record["trajectory"].append([s["time_s"], t["x_m"], t["y_m"], current_target])
+    phase = s["state"] + ("/" + s["substate"] if s["state"] == "NAVIGATING" and s["substate"] else "")
+    if not record["phases"] or record["phases"][-1][1] != phase:
+        record["phases"].append([s["time_s"], phase])
+    record["sim_seconds"] = s["time_s"]
+    return s
 
 def run_for(seconds):
     s = status(); end = s["time_s"] + seconds
@@ -82,6 +100,7 @@ count = len(route) if nodes_wanted <= 0 else min(nodes_wanted, len(route))
 print(f"== teaching {count} of the route's {len(route)} places (drive + node add)")
 taught = {}   # node id -> true pose when taught (the simulator's ground truth)
 scored = set()
+poor = set()
 def report_scores():
     s = status(); sn = s.get("score_node")
     if sn and sn["node"] not in scored:
@@ -89,6 +108,7 @@ def report_scores():
         verdict = "good waypoint" if sn["good"] else \
             "POOR WAYPOINT: its features come from too few directions (homing there is unreliable)"
         print(f"   node {sn['node']}: entropy score {s['score']:.2f} -> {verdict}")
+        if not sn["good"]: poor.add(sn["node"])
 r = json.loads(omninav("map", "start", "--json").stdout)
 first = r["result"]["node"]
 taught[first] = status()["truth"]
@@ -117,13 +137,24 @@ for k in range(targets):
     cur = status()["node"]
     goal = rng.choice([n for n in ids if n != cur])
     t0, w0 = status()["time_s"], time.time()
-    r = omninav("goto", str(goal), "--wait", "--timeout", "900", check=False)
-    phases = [l.strip() for l in r.stdout.splitlines() if l.startswith("  ")]
+    current_target = k
+    # The CLI waits for the goal; meanwhile the status samples draw the trajectory.
+    proc = subprocess.Popen([cli, "--socket", sock, "goto", str(goal), "--wait", "--timeout", "900"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    while proc.poll() is None:
+        status()
+        time.sleep(0.05)  # ~20 samples a second of wall time: enough to draw, light on the CPU
+    stdout, _ = proc.communicate()
+    phases = [l.strip() for l in stdout.splitlines() if l.startswith("  ")]
     s = status()
     tp = taught[goal]
     err = 100 * math.hypot(s["truth"]["x_m"] - tp["x_m"], s["truth"]["y_m"] - tp["y_m"])
-    ok = r.returncode == 0
+    head = abs(math.degrees(math.remainder(s["truth"]["theta_rad"] - tp["theta_rad"], 2 * math.pi)))
+    ok = proc.returncode == 0
     results.append((goal, ok, err))
+    record["targets"].append({"index": k, "node": goal, "reached": ok and err <= 10.0,
+                              "error_cm": err, "heading_deg": head, "start_s": t0,
+                              "end_s": s["time_s"], "outcome": "reached" if ok else "not reached"})
     seen = " > ".join(dict.fromkeys(p.split("/")[1] for p in phases if p.startswith("NAVIGATING/") and p.split("/")[1]))
     print(f"target {k + 1}/{targets} -> node {goal:<3} {'reached' if ok else 'NOT reached':<11} "
           f"error {err:5.1f} cm  {s['time_s'] - t0:5.1f} s sim {time.time() - w0:5.0f} s wall  [{seen}]")
@@ -132,9 +163,17 @@ errs = sorted(e for _, ok, e in results if ok)
 print(f"== {reached}/{len(results)} targets reached; final error "
       f"{'max %.1f cm' % errs[-1] if errs else 'n/a'}; collisions {status()['truth']['collisions']}; "
       f"{status()['time_s']:.0f} s simulated in {time.time() - wall0:.0f} s wall")
+names = {n["id"]: n["name"] for n in json.loads(omninav("nodes", "--json").stdout)["result"]["nodes"]}
+for nid, tp in sorted(taught.items()):
+    record["nodes"].append({"id": nid, "name": names.get(nid, str(nid)), "x_m": tp["x_m"],
+                            "y_m": tp["y_m"], "poor": nid in poor})
+record["edges"] = [[e["from"], e["to"]] for e in
+                   json.loads(omninav("edges", "--json").stdout)["result"]["edges"]]
+json.dump(record, open(f"{out}/run.json", "w"))
 json.dump({"nodes": len(taught), "targets": len(results), "reached": reached,
            "errors_cm": [e for _, _, e in results]}, open(f"{out}/main-job.json", "w"), indent=1)
 PY
+"$build/bin/omninav-bench" plot-run --run "$out/run.json" --world "$world" --out "$out" >/dev/null
 "$cli" --socket "$sock" nodes >"$out/nodes.txt"
 "$cli" --socket "$sock" map export --png "$out/map.png" >/dev/null
 "$cli" --socket "$sock" map export --dot "$out/map.dot" >/dev/null
@@ -142,7 +181,12 @@ kill -TERM $daemon && wait $daemon || true
 trap 'rm -rf "$work"' EXIT
 cat <<TXT
 == In $out:
-   map.png        the taught graph on the floor plan (nodes coloured by waypoint score)
+   roam_map.png   the floor plan with the taught nodes (orange: poor waypoint), the edges and
+                  every trajectory (teaching grey, one colour per target)
+   roam_phases.png the mode / navigation phase over simulated time
+   roam_errors.png the final position error per target (red line: 10 cm)
+   roam_targets.csv, run.json  the same as numbers (\`omninav-bench plot-run\` redraws them)
+   map.png        the taught graph as omninavd exports it (nodes coloured by waypoint score)
    map.dot        the same graph for GraphViz; nodes.txt: \`omninav nodes\`
    map.db         the SQLite map omninavd kept (open it again with --db)
    main-job.json  the figures; omninavd.log: what the daemon said (phases, scores, stores)
