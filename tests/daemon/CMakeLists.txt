@@ -24,3 +24,6 @@ target_compile_definitions(test_daemon_navigation PRIVATE
 add_dependencies(test_daemon_navigation omninavd omninav)
 omninav_add_test(test_run_record LABELS unit SOURCES run_record_test.cpp
   LIBS omninav_roam nlohmann_json::nlohmann_json omninav_opencv_vision)
+# Robot mode's CAN thread (RobotDrive) against simulated drives on an in-process bus, real clock.
+omninav_add_test(test_robot_drive LABELS unit SOURCES robot_drive_test.cpp
+  LIBS omninav_runtime omninav_sim_drive omninav_can)
