@@ -22,6 +22,11 @@ target_link_libraries(omninav_homing_grid
   PUBLIC omninav_base omninav_sim_world omninav_vision omninav_homing
   PRIVATE omninav_opencv_vision)
 omninav_target_defaults(omninav_homing_grid)
+if(OMNINAV_SANITIZE)
+  # GCC 12 with -fsanitize warns "may be used uninitialized" inside libstdc++'s std::regex
+  # (_State move constructor); a false positive in the standard library, not in this file.
+  set_source_files_properties(homing_grid.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
 
 add_executable(omninav-bench
   main.cpp

@@ -3,6 +3,7 @@
 #include <linux/can/error.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "daemon/bench/roam_mission.h"
@@ -73,7 +74,8 @@ std::vector<Fault> AllFaults() {
           Fault::kFurnitureMoved, Fault::kDiskFull,    Fault::kReadOnly};
 }
 
-Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t seed) {
+Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t seed,
+                             const FaultTrace& trace) {
   FaultReport rep;
   rep.fault = fault;
   rep.name = FaultName(fault);
@@ -86,14 +88,20 @@ Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t see
   mo.seed = seed;
   mo.lighting = Lighting::kDay;
   mo.target_timeout_s = 200;
-  mo.max_nodes = 4;  // enough for a two-leg route; keeps each scenario short
+  // Enough for a two-leg route; keeps each scenario short. The mapping faults refuse two node
+  // additions, so they teach two more points to show mapping going on afterwards.
+  const bool db_fault = fault == Fault::kDiskFull || fault == Fault::kReadOnly;
+  mo.max_nodes = db_fault ? 6 : 4;
   auto mission = RoamMission::Create(std::move(*robot), mo);
   if (!mission.ok()) return mission.status();
   RoamMission& m = **mission;
   RoamRobot& r = m.robot();
+  if (trace) {
+    m.log = trace;
+    m.verbose = true;
+  }
 
   // Mapping faults: the map file refuses writes for the 2nd and 3rd node additions.
-  const bool db_fault = fault == Fault::kDiskFull || fault == Fault::kReadOnly;
   int db_phase = 0;  // 0 before, 1 refusing, 2 lifted
   size_t failures_at_lift = 0;
   if (db_fault) {
@@ -171,6 +179,7 @@ Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t see
     const uint32_t goal = FarthestNode(m);
     double t_fault = -1, t_end = -1;
     bool injected = false, ended = false;
+    unsigned trace_ticks = 0;
     const double duration = fault == Fault::kCameraGone       ? 2.0
                             : fault == Fault::kPersonStanding ? 30.0
                             : fault == Fault::kBusOff         ? 0.5
@@ -218,6 +227,15 @@ Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t see
         return;
       }
       if (rep.stop_s < 0 && Stopped(r)) rep.stop_s = now - t_fault;
+      if (rep.hold_s < 0 && r.motor_state().stop_reasons != 0) rep.hold_s = now - t_fault;
+      if (trace && now - t_fault <= 3.0 && ++trace_ticks % 50 == 1) {
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "    +%6.3f s  v %+.3f m/s  w %+.3f rad/s  stop 0x%04x  %s", now - t_fault,
+                      r.true_speed_mps(), r.true_turn_radps(), r.motor_state().stop_reasons,
+                      sm::ModeName(s.mode));
+        trace(line);
+      }
       if (fault == Fault::kDaemonKill && !r.master_alive() && now - t_fault >= duration)
         mm.AbortTarget();
       if (!ended && now - t_fault >= duration) {

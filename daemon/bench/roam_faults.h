@@ -5,7 +5,10 @@
 // farthest from where it stands, injects one fault at a defined moment (mid-edge in
 // GENERAL_POSITIONING, or in POSE_STABILIZATION for the camera, or during mapping for the
 // database), and measures in simulated time:
-//   stop_s     fault -> both wheels' true speed below 5 mm/s (-1: not applicable / never)
+//   hold_s     fault -> the CiA 402 master holds the wheels at zero (any stop reason; -1: never)
+//   stop_s     fault -> both wheels' true speed below 5 mm/s (-1: not applicable / never: a
+//              simulated drive reboots in milliseconds, the master re-enables it before the
+//              other wheel's ramp has stopped the robot)
 //   recover_s  end of the fault -> the goal reached again (-1: never)
 //   nothing lost: every node the state machine was told was stored is in the map file, the file
 //              passes SQLite's integrity check, and no collision happened.
@@ -13,6 +16,7 @@
 // Thread-safety: one thread.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -38,6 +42,7 @@ std::vector<Fault> AllFaults();
 struct FaultReport {
   Fault fault{};
   std::string name;
+  double hold_s = -1;
   double stop_s = -1;
   double recover_s = -1;
   bool reached = false;       // the goal was reached (within 10 cm) after the fault
@@ -51,7 +56,12 @@ struct FaultReport {
   std::string note;
 };
 
+// Progress lines: the mission's (nodes, phase changes, contacts) and, for 3 s after the fault,
+// the true wheel motion and the master's stop reasons every 50 ms (why a number is what it is).
+using FaultTrace = std::function<void(const std::string&)>;
+
 // `world` is a world file (tests use etc/worlds/small.json for speed).
-Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t seed = 1);
+Result<FaultReport> RunFault(Fault fault, const std::string& world, uint64_t seed = 1,
+                             const FaultTrace& trace = nullptr);
 
 }  // namespace omninav::roam

@@ -234,6 +234,15 @@ void RoamMission::HandleEffect(const sm::Effect& e) {
       break;
     case sm::EffectKind::kLocalize:
       in_.localization = Localize(e.request_id);
+      if (verbose && log) {
+        const sm::LocalizationInput& li = in_.localization;
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "    localize: %s node %u, second/best %.2f, %d candidates",
+                      li.accepted ? "accepted" : "refused", li.node, double{li.ratio},
+                      int{li.num_candidates});
+        log(line);
+      }
       break;
     case sm::EffectKind::kPlanRoute: {
       sm::Command c;
