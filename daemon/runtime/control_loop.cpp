@@ -1,6 +1,7 @@
 #include "daemon/runtime/control_loop.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 
 #include "drivers/base/log.h"
@@ -14,6 +15,25 @@ using protocol::ErrorCode;
 double WrapAngle(double a) {
   return std::remainder(a, 2.0 * 3.14159265358979323846);
 }
+// What the client hears when a node could not be stored (the log has the details).
+const char* NodeStoreFailure(int32_t error) {
+  switch (error) {
+    case ENODATA:
+      return "not stored: the view has too few features to be a node (dark, bare or blocked "
+             "place; move a little and add it again)";
+    case EEXIST:
+      return "not stored: a node with that name already exists";
+    case EROFS:
+    case EACCES:
+    case EPERM:
+      return "not stored: the map file is read-only (the map is unchanged)";
+    case ENOSPC:
+      return "not stored: the disk is full (the map is unchanged)";
+    default:
+      return "the node could not be stored (see omninavd's log: camera or map file)";
+  }
+}
+
 }  // namespace
 
 ControlLoop::ControlLoop(Clock& clock, Options options, Hooks hooks, CommandQueue& commands,
@@ -150,6 +170,7 @@ sm::Command ControlLoop::NextCommand(ControlCommand* taken) {
       break;
     case Command::kNodeAdd:
       c.kind = sm::CommandKind::kAddNode;
+      CopyText(c.name, taken->name);
       break;
     case Command::kMapStop:
       c.kind = sm::CommandKind::kStopMapping;
@@ -240,8 +261,8 @@ void ControlLoop::AnswerDeferred(const sm::Command& a) {
       std::snprintf(msg, sizeof(msg), "node %u stored", a.node);
       Reply(d.token, true, ErrorCode::kInternal, msg, a.node);
     } else {
-      Reply(d.token, false, ErrorCode::kUnavailable,
-            "the node could not be stored (see omninavd's log: camera or map file)");
+      Reply(d.token, false, a.error == EEXIST ? ErrorCode::kBadArgument : ErrorCode::kUnavailable,
+            NodeStoreFailure(a.error));
     }
     d = Deferred{};
   }

@@ -64,6 +64,10 @@ void StorageWorker::Handle(StorageJob& job) {
     } else {
       failures_.fetch_add(1);
       OMNI_ERR(kLog, "node store failed: %s", id.status().ToString().c_str());
+      // The vision thread waits for a new catalog version before it scores the newest node from
+      // its validation view; publish one (same newest node) so a refused store does not leave
+      // the previous node unscored.
+      Republish(snap_->newest);
     }
     if (!p_.answers.try_enqueue(services::NodeStoredCommand(job.effect.request_id, id)))
       OMNI_ERR(kLog, "answer queue full; the store times out");

@@ -1,12 +1,23 @@
 #include "daemon/services/node_storage.h"
 
+#include <cerrno>
+#include <cstring>
+#include <string>
 #include <utility>
 
 namespace omninav::services {
 
 Result<uint32_t> StoreNode(storage::MapStore& store, const sm::Effect& e,
                            const NodeCapture& capture) {
+  // A node must be able to pass Eq. 3's match floor one day; a view with fewer features than that
+  // (the camera in the dark, a bare wall, a person over the lens) would only ever mislead
+  // localization, so it is refused and nothing is written.
+  if (capture.features.size() < kMinNodeFeatures)
+    return Status(ENODATA, "the view has " + std::to_string(capture.features.size()) +
+                               " features, fewer than the " + std::to_string(kMinNodeFeatures) +
+                               " a node needs");
   storage::NodeRecord rec;
+  rec.name = std::string(e.name, strnlen(e.name, sizeof(e.name)));
   rec.pose = {e.pose.x_m, e.pose.y_m, e.pose.theta_rad};
   rec.features = capture.features;
   rec.capture.lighting = capture.lighting;
@@ -30,6 +41,8 @@ sm::Command NodeStoredCommand(uint32_t request_id, const Result<uint32_t>& store
   if (stored.ok()) {
     reply.node = *stored;
     reply.ok = true;
+  } else {
+    reply.error = stored.status().code();
   }
   return reply;
 }

@@ -26,8 +26,13 @@ struct NodeCapture {
   double mean_intensity = 0;  // mean grey level of the panorama
 };
 
-// Stores a node at e.pose (map frame) with `capture`'s features, connected to e.node when it is a
-// node (kNoNode: the first node of a graph). Returns the new id once committed.
+// The fewest features a stored node may have: Eq. 3's 40-match floor (WaypointScoreOptions).
+inline constexpr size_t kMinNodeFeatures = 40;
+
+// Stores a node at e.pose (map frame) named e.name with `capture`'s features, connected to
+// e.node when it is a node (kNoNode: the first node of a graph). Returns the new id once
+// committed; ENODATA (nothing written) when the view has fewer than kMinNodeFeatures features,
+// EEXIST when the name is taken.
 Result<uint32_t> StoreNode(storage::MapStore& store, const sm::Effect& e,
                            const NodeCapture& capture);
 

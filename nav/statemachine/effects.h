@@ -53,6 +53,7 @@ struct Effect {
   uint32_t other_node = kNoNode;
   Pose2 pose;
   Timestamp stamp{0};
+  char name[64] = {};  // kStoreNode: the node's name from kAddNode ("": node-<id>)
 };
 
 inline constexpr int kMaxEffects = 8;

@@ -123,6 +123,11 @@ struct Command {
   Pose2 node_pose;
   uint32_t request_id = 0;
   bool ok = false;
+  // kNodeStored when !ok: why, errno-style (ENODATA: the view has too few features to be a node,
+  // EEXIST: the name is taken, EROFS/ENOSPC/EIO: the map file), 0 when unknown.
+  int32_t error = 0;
+  // kAddNode: the new node's name (NUL-terminated; "": the store names it node-<id>).
+  char name[64] = {};
   // kDrive
   double drive_v_mps = 0;
   double drive_w_radps = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "nav/obstacle/path_queries.h"
 #include "nav/statemachine/motion_laws.h"
@@ -322,6 +323,8 @@ void Stepper::AddNode() {
   e.node = s().previous_node;
   e.pose = Map();
   e.command_id = in_.command.id;
+  if (in_.command.kind == CommandKind::kAddNode)
+    std::memcpy(e.name, in_.command.name, sizeof(e.name));
   e.mode = s().mode;
   e.stamp = now_;
   s().pending_store_request = e.request_id;

@@ -133,10 +133,14 @@ TEST_F(DaemonNavigation, TeachesNodesThenGoesToTheFarOneThroughThePhasesAndKeeps
   std::vector<int64_t> ids = {first};
   for (const auto& [x, y] : route) {
     DriveTo(x, y);
-    r = Call("node_add");
+    r = Call("node_add", {{"name", "p" + std::to_string(ids.size())}});
     ASSERT_EQ(r["ok"], true) << r.dump();
     ids.push_back(r["result"]["node"]);
   }
+  // A name already taken: refused with the reason, nothing stored.
+  r = Call("node_add", {{"name", "p1"}});
+  EXPECT_EQ(r["ok"], false) << r.dump();
+  EXPECT_NE(r.dump().find("already exists"), std::string::npos) << r.dump();
   // The last node's validation view (its waypoint score): a little further on, then back.
   DriveTo(6.4, 2.0);
   DriveTo(6.0, 2.0);
@@ -179,6 +183,8 @@ TEST_F(DaemonNavigation, TeachesNodesThenGoesToTheFarOneThroughThePhasesAndKeeps
   const json again = Call("nodes")["result"];
   ASSERT_EQ(again["count"], 4);
   for (size_t i = 0; i < ids.size(); ++i) EXPECT_EQ(again["nodes"][i]["id"], ids[i]);
+  EXPECT_EQ(again["nodes"][0]["name"], "node-" + std::to_string(ids[0]));  // map start: unnamed
+  EXPECT_EQ(again["nodes"][3]["name"], "p3");
   EXPECT_EQ(Call("edges")["result"]["count"], 3);
   const json show = Call("node_show", {{"node", ids[1]}});
   EXPECT_EQ(show["ok"], true) << show.dump();

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdio>
 #include <filesystem>
 
 #include "tests/daemon/services_fixture.h"
@@ -78,15 +80,60 @@ TEST_F(ServicesNodeStorage, AFailedStoreAnswersNotOkAndLosesNothing) {
   sm::Effect e;
   e.kind = sm::EffectKind::kStoreNode;
   e.node = sm::kNoNode;
-  const Result<uint32_t> r = StoreNode(*readonly, e, {});
+  testing::Views views;
+  const Result<uint32_t> r = StoreNode(*readonly, e, {views.At(1.0, 1.0, 0.0), "day", 120.0});
   EXPECT_FALSE(r.ok());
   const sm::Command c = NodeStoredCommand(8, r);
   EXPECT_EQ(c.kind, sm::CommandKind::kNodeStored);
   EXPECT_FALSE(c.ok);
   EXPECT_EQ(c.request_id, 8u);
+  EXPECT_NE(c.error, 0);
+  EXPECT_NE(c.error, ENODATA) << "the features were enough; the file was the problem";
   auto n = store_->CountNodes();
   ASSERT_TRUE(n.ok());
   EXPECT_EQ(*n, 0);
+}
+
+TEST_F(ServicesNodeStorage, RefusesAViewWithTooFewFeaturesAndWritesNothing) {
+  testing::Views views;
+  FeatureSet few = views.At(1.0, 1.0, 0.0);
+  ASSERT_GE(few.size(), kMinNodeFeatures);
+  few.features.resize(kMinNodeFeatures - 1);
+  few.descriptors = few.descriptors.rowRange(0, static_cast<int>(kMinNodeFeatures - 1)).clone();
+  sm::Effect e;
+  e.kind = sm::EffectKind::kStoreNode;
+  e.node = sm::kNoNode;
+  const Result<uint32_t> r = StoreNode(*store_, e, {few, "night", 12.0});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), ENODATA);
+  EXPECT_NE(r.status().message().find("39 features"), std::string::npos) << r.status().message();
+  EXPECT_EQ(NodeStoredCommand(2, r).error, ENODATA);
+  auto n = store_->CountNodes();
+  ASSERT_TRUE(n.ok());
+  EXPECT_EQ(*n, 0);
+}
+
+TEST_F(ServicesNodeStorage, StoresTheRequestedNameAndRefusesItTwice) {
+  testing::Views views;
+  sm::Effect e;
+  e.kind = sm::EffectKind::kStoreNode;
+  e.node = sm::kNoNode;
+  std::snprintf(e.name, sizeof(e.name), "%s", "kitchen");
+  const Result<uint32_t> a = StoreNode(*store_, e, {views.At(1.0, 1.0, 0.0), "day", 120.0});
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  auto g = LoadGraph(*store_);
+  ASSERT_TRUE(g.ok());
+  EXPECT_EQ(g->nodes[0].name, "kitchen");
+  e.node = *a;
+  const Result<uint32_t> b = StoreNode(*store_, e, {views.At(2.0, 1.0, 0.0), "day", 120.0});
+  ASSERT_FALSE(b.ok());
+  EXPECT_EQ(NodeStoredCommand(3, b).error, EEXIST);
+  e.name[0] = '\0';
+  const Result<uint32_t> c = StoreNode(*store_, e, {views.At(2.0, 1.0, 0.0), "day", 120.0});
+  ASSERT_TRUE(c.ok());
+  g = LoadGraph(*store_);
+  ASSERT_TRUE(g.ok());
+  EXPECT_EQ(g->nodes[1].name, "node-" + std::to_string(*c));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // stop and fault from every state, teleoperation, parameter validation.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <functional>
 #include <string>
 
@@ -49,10 +50,15 @@ TEST(TransitionsTest, NewMapStoresFirstNodeThenChainsNodes) {
 
   h.in.odom.pose = Pose2{3.0, 2.0, 0.0};
   h.ClearEffects();
-  h.Send(CommandKind::kAddNode);
+  Command add;
+  add.kind = CommandKind::kAddNode;
+  std::snprintf(add.name, sizeof(add.name), "%s", "hall");
+  h.Send(add);
   const Effect* second = h.Last(EffectKind::kStoreNode);
   ASSERT_NE(second, nullptr);
-  EXPECT_EQ(second->node, 7u);  // connected to the previous node
+  EXPECT_STREQ(second->name, "hall");  // the name travels with the store request
+  EXPECT_STREQ(first->name, "");       // the first node (map start) is named by the store
+  EXPECT_EQ(second->node, 7u);         // connected to the previous node
   EXPECT_DOUBLE_EQ(second->pose.x_m, 3.0);
   EXPECT_NE(second->request_id, first->request_id);
 
