@@ -59,4 +59,5 @@ target_sources(omninav-bench PRIVATE bench_localize.cpp bench_map_write.cpp)
 target_link_libraries(omninav-bench PRIVATE omninav_localization omninav_vision omninav_sim_world)
 # daemon: control-loop jitter under load, omninavd CPU/memory in simulation (daemon/runtime).
 target_sources(omninav-bench PRIVATE bench_daemon.cpp)
-target_link_libraries(omninav-bench PRIVATE omninav_runtime omninav_client omninav_opencv_vision)
+target_link_libraries(omninav-bench PRIVATE omninav_runtime omninav_client omninav_opencv_vision
+  omninav_services omninav_sim_world omninav_config)

@@ -1,6 +1,7 @@
 // omninav-bench daemon: omninavd's own figures.
 //
-//   omninav-bench daemon [--seconds S] [--rate HZ] [--realtime] [--sim-seconds S] [--json FILE]
+//   omninav-bench daemon [--seconds S] [--rate HZ] [--realtime] [--sim-seconds S]
+//                        [--latency-seconds S] [--json FILE]
 //
 // 1. Control-loop period jitter: the daemon's ControlLoop (the same class omninavd runs) on the
 //    monotonic clock at --rate Hz for --seconds, while a vision-like load (OpenCV SIFT on a
@@ -11,6 +12,16 @@
 //    drives it in a square with the CLI protocol for --sim-seconds wall seconds, stops it with
 //    SIGTERM and reports its CPU use (user+system / wall), peak RSS and simulated seconds per
 //    wall second.
+// 3. Frame timestamp -> wheel command on the bus (robot mode's threads, no hardware): the omni
+//    camera rendered on CLOCK_MONOTONIC at 10 Hz (SimFrameSource, stamped at the end of the
+//    exposure; the render stands in for the camera's readout), a vision thread (the daemon's
+//    PanoramaFeatures + Observe against a stored view), a 100 Hz control thread on absolute
+//    deadlines that turns each new observation into a wheel command, RobotDrive's CAN thread
+//    (the real CiA 402 master) and two simulated drives on an in-process bus in real time. Each
+//    frame's command gets a distinct wheel speed, so the RPDO1 that carries it is recognised on
+//    the bus; latency = RPDO1 send time - frame stamp, p50/p99/max, with the stages: frame ->
+//    observation published, -> command handed to the CAN thread, -> RPDO1 (waits for SYNC).
+//    The state machine's step is replaced by the speed mapping (its cost is in figure 1).
 #include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
@@ -23,6 +34,8 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -34,8 +47,17 @@
 #include "daemon/bench/args.h"
 #include "daemon/bench/bench_command.h"
 #include "daemon/cli/client.h"
+#include "daemon/config/config.h"
 #include "daemon/runtime/control_loop.h"
+#include "daemon/runtime/realtime_sim_drives.h"
+#include "daemon/runtime/robot_drive.h"
+#include "daemon/services/observation.h"
+#include "daemon/services/panorama_features.h"
 #include "drivers/base/clock.h"
+#include "drivers/can/in_process_bus.h"
+#include "drivers/motor/cia402.h"
+#include "drivers/sim/sim_frame_source.h"
+#include "drivers/sim/world.h"
 
 namespace omninav::bench {
 namespace {
@@ -192,8 +214,167 @@ json RunSim(double wall_seconds) {
           {"exit_code", WIFEXITED(status) ? WEXITSTATUS(status) : -1}};
 }
 
+std::string SourcePath(const std::string& rel) {
+  if (const char* src = std::getenv("OMNINAV_SOURCE_DIR")) return std::string(src) + "/" + rel;
+  return SelfDir() + "/../../" + rel;  // build/bin -> the source tree
+}
+
+json Stats(const char* what, const std::vector<float>& ms) {
+  const Pct p = Percentiles(ms);
+  std::printf("  %-44s p50 %7.2f ms  p99 %7.2f ms  max %7.2f ms\n", what, p.p50, p.p99, p.max);
+  return {{"p50_ms", p.p50}, {"p99_ms", p.p99}, {"max_ms", p.max}};
+}
+
+json RunLatency(double seconds, bool realtime) {
+  using std::chrono::milliseconds;
+  auto config = LoadConfig(SourcePath("etc/omninav-sim.toml"));
+  if (!config) return {{"error", config.status().message()}};
+  auto world = sim::LoadWorld(SourcePath("etc/worlds/small.json"));
+  if (!world) return {{"error", world.status().message()}};
+  MonotonicClock clock;
+
+  // The bus, with a tap recording every RPDO1 to the left drive (node 1): when, and its target.
+  can::InProcessCanNetwork net(clock);
+  std::mutex tap_mu;
+  std::vector<std::pair<Timestamp, int32_t>> rpdos;
+  rpdos.reserve(static_cast<size_t>(seconds * 200) + 64);
+  net.set_tap([&](const can::CanFrameEvent& ev, const std::string&) {
+    if (ev.frame.can_id != motor::cob::kRpdo1 + 1 || ev.frame.len < 6) return;
+    int32_t v = 0;
+    std::memcpy(&v, ev.frame.data + 2, 4);  // little-endian on x86, as CANopen
+    std::lock_guard lock(tap_mu);
+    rpdos.emplace_back(ev.timestamp, v);
+  });
+  motor::DiffDriveOptions mo;
+  mo.geometry.wheel_radius_m = config->can.wheel_radius_m;
+  mo.geometry.track_m = config->can.track_width_m;
+  mo.geometry.counts_per_rev = static_cast<int32_t>(config->can.counts_per_rev);
+  mo.drive_consumer_timeout_ms = 3000;  // a loaded machine must not fault the drives
+  mo.drive_heartbeat_timeout = milliseconds(2000);
+  mo.odometry_timeout = milliseconds(500);
+  mo.sdo_timeout = milliseconds(500);
+  RealtimeSimDrives drives(net, clock);
+  RobotDriveOptions ro;
+  ro.realtime = realtime;
+  auto drive =
+      RobotDrive::Create(net.connect("master", motor::DiffDriveMaster::Filters(mo)), mo, clock, ro);
+  if (!drive) return {{"error", drive.status().message()}};
+  RobotDrive& d = **drive;
+
+  // Each frame's command: one of 8 forward speeds, 0.02 m/s apart, in turn.
+  auto speed_of = [](uint64_t seq) { return 0.05 + 0.02 * static_cast<double>(seq % 8); };
+  auto class_of_counts = [&](int32_t counts) {
+    const double v = counts * 2.0 * 3.14159265358979323846 / mo.geometry.counts_per_rev *
+                     mo.geometry.wheel_radius_m;
+    return static_cast<int>(std::lround((v - 0.05) / 0.02));
+  };
+
+  const Duration period = FromSeconds(0.01);
+  Timestamp next = clock.now();
+  for (int i = 0; i < 1000 && !d.motor().operational; ++i) {  // bring-up, at most 10 s
+    d.Command(0, 0, clock.now());
+    next += period;
+    clock.sleep_until(next);
+  }
+  if (!d.motor().operational) return {{"error", "drives not operational"}};
+
+  // The vision thread: render (exposure end = stamp), features, match against the start view.
+  struct Seen {
+    uint64_t seq;
+    Timestamp stamp, published;
+    int positive;
+  };
+  Latest<Seen> seen;
+  std::atomic<bool> stop_vision{false};
+  std::atomic<int> vision_errors{0};
+  const Timestamp t0 = clock.now();
+  std::thread vision([&] {
+    auto features = services::PanoramaFeatures::Create(config->camera.omni);
+    if (!features) {
+      vision_errors.store(1);
+      return;
+    }
+    auto scene = [&](Timestamp t, sim::Pose2D& pose, sim::SceneState& sc) {
+      pose = world->start;
+      pose.x_m += 0.1 * std::sin(ToSeconds(t - t0));  // a little motion: real matching work
+      sc.light = "day";
+      return omninav::Status::Ok();
+    };
+    sim::SimFrameSource cam(*world, config->camera.omni, {}, clock, milliseconds(100), scene);
+    if (!cam.start().ok()) return;
+    Frame f;
+    if (!cam.next(f, std::chrono::seconds(1)).ok()) return;
+    auto ref = features->Extract(f.image);
+    if (!ref) return;
+    while (!stop_vision.load()) {
+      if (!cam.next(f, milliseconds(200)).ok()) continue;
+      auto cur = features->Extract(f.image);
+      if (!cur) {
+        vision_errors.fetch_add(1);
+        continue;
+      }
+      const services::Observation o = services::Observe(*cur, *ref);
+      seen.write(Seen{f.sequence, f.stamp, clock.now(), o.positive});
+    }
+  });
+
+  // The control thread (this one): 100 Hz; a new observation becomes a new wheel command.
+  struct Sample {
+    Timestamp stamp, published, commanded;
+    int cls;
+  };
+  std::vector<Sample> samples;
+  samples.reserve(static_cast<size_t>(seconds * 20) + 16);
+  uint64_t last_seq = ~uint64_t{0};
+  double v = 0;
+  const Timestamp end = clock.now() + FromSeconds(seconds);
+  next = clock.now();
+  while (clock.now() < end) {
+    next += period;
+    clock.sleep_until(next);
+    const Timestamp now = clock.now();
+    if (auto s = seen.read(); s && s->seq != last_seq) {
+      last_seq = s->seq;
+      v = speed_of(s->seq);
+      samples.push_back({s->stamp, s->published, now, static_cast<int>(s->seq % 8)});
+    }
+    d.Command(v, 0, now);
+  }
+  stop_vision.store(true);
+  vision.join();
+  d.Shutdown(clock.now());
+
+  std::vector<float> total, to_vision, to_command, to_bus;
+  {
+    std::lock_guard lock(tap_mu);
+    size_t j = 0;
+    for (const Sample& s : samples) {
+      while (j < rpdos.size() && rpdos[j].first < s.commanded) ++j;
+      size_t k = j;
+      while (k < rpdos.size() && class_of_counts(rpdos[k].second) != s.cls) ++k;
+      if (k == rpdos.size()) break;  // the run ended before it went out
+      total.push_back(static_cast<float>(ToMillis(rpdos[k].first - s.stamp)));
+      to_vision.push_back(static_cast<float>(ToMillis(s.published - s.stamp)));
+      to_command.push_back(static_cast<float>(ToMillis(s.commanded - s.published)));
+      to_bus.push_back(static_cast<float>(ToMillis(rpdos[k].first - s.commanded)));
+    }
+  }
+  std::printf(
+      "frame timestamp -> wheel command on the bus (%zu frames in %.0f s, CAN thread "
+      "SCHED_FIFO %s):\n",
+      total.size(), seconds, realtime ? "asked" : "off");
+  json j = {
+      {"frames", total.size()}, {"seconds", seconds}, {"vision_errors", vision_errors.load()}};
+  j["frame_to_rpdo"] = Stats("frame stamp -> RPDO1 on the bus", total);
+  j["frame_to_observation"] = Stats("  frame stamp -> observation published", to_vision);
+  j["observation_to_command"] = Stats("  observation -> command (control 100 Hz)", to_command);
+  j["command_to_rpdo"] = Stats("  command -> RPDO1 (next SYNC, 10 ms)", to_bus);
+  return j;
+}
+
 int Main(const std::vector<std::string>& argv) {
-  auto args = Args::Parse(argv, {"seconds", "rate", "sim-seconds", "json"}, {"realtime"});
+  auto args = Args::Parse(argv, {"seconds", "rate", "sim-seconds", "latency-seconds", "json"},
+                          {"realtime"});
   if (!args) {
     std::fprintf(stderr, "omninav-bench daemon: %s\n", args.status().message().c_str());
     return 2;
@@ -201,13 +382,16 @@ int Main(const std::vector<std::string>& argv) {
   auto seconds = args->num("seconds", 10.0);
   auto rate = args->num("rate", 100.0);
   auto sim_seconds = args->num("sim-seconds", 10.0);
-  if (!seconds || !rate || !sim_seconds || *rate <= 0) {
+  auto latency_seconds = args->num("latency-seconds", 20.0);
+  if (!seconds || !rate || !sim_seconds || !latency_seconds || *rate <= 0) {
     std::fprintf(stderr, "omninav-bench daemon: bad number\n");
     return 2;
   }
   json out;
   out["control_loop"] = RunJitter(*seconds, *rate, args->has("realtime"));
   if (*sim_seconds > 0) out["simulation"] = RunSim(*sim_seconds);
+  if (*latency_seconds > 0)
+    out["frame_to_bus"] = RunLatency(*latency_seconds, args->has("realtime"));
   if (args->has("json")) std::ofstream(args->str("json")) << out.dump(2) << "\n";
   return 0;
 }
@@ -215,7 +399,8 @@ int Main(const std::vector<std::string>& argv) {
 }  // namespace
 
 OMNINAV_BENCH_COMMAND(daemon,
-                      "control-loop jitter under vision load; omninavd CPU/memory in simulation",
+                      "control-loop jitter under vision load; omninavd CPU/memory in simulation; "
+                      "frame timestamp -> wheel command on the bus",
                       Main);
 
 }  // namespace omninav::bench

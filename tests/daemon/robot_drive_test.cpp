@@ -7,70 +7,18 @@
 // far above what the steps need on a loaded machine.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <optional>
-#include <thread>
 
+#include "daemon/runtime/realtime_sim_drives.h"
 #include "daemon/runtime/robot_drive.h"
 #include "drivers/base/clock.h"
-#include "drivers/base/latest.h"
 #include "drivers/can/in_process_bus.h"
-#include "drivers/sim/drive/sim_drive.h"
 
 namespace omninav {
 namespace {
 
 using std::chrono::milliseconds;
 using std::chrono::seconds;
-
-struct PeerTruth {
-  double left_counts_per_s, right_counts_per_s;  // the plants' true velocities
-  motor::PowerState left_power, right_power;
-};
-
-// The two drives on their own thread, as omninav-simdrive runs them: wait for a frame or a
-// timer, frames first, then step. The truth crosses to the test through a Latest.
-class Peers {
- public:
-  Peers(can::InProcessCanNetwork& net, const Clock& clock)
-      : clock_(clock), left_bus_(net.connect("left")), right_bus_(net.connect("right")) {
-    thread_ = std::thread([this] { Run(); });
-  }
-  ~Peers() {
-    stop_.store(true);
-    thread_.join();
-  }
-  std::optional<PeerTruth> truth() const { return truth_.read(); }
-
- private:
-  void Run() {
-    sim::SimDriveOptions lo, ro;
-    lo.node_id = 1;
-    ro.node_id = 2;
-    sim::SimDrive left(*left_bus_, lo, clock_.now()), right(*right_bus_, ro, clock_.now());
-    while (!stop_.load()) {
-      const Timestamp now = clock_.now();
-      const Timestamp due =
-          std::min(left.next_deadline(milliseconds(2)), right.next_deadline(milliseconds(2)));
-      if (due > now) left_bus_->wait(due - now);
-      left.process_bus();
-      right.process_bus();
-      left.step(clock_.now());
-      right.step(clock_.now());
-      PeerTruth t{};
-      t.left_counts_per_s = left.plant().velocity();
-      t.right_counts_per_s = right.plant().velocity();
-      t.left_power = left.power();
-      t.right_power = right.power();
-      truth_.write(t);
-    }
-  }
-  const Clock& clock_;
-  std::unique_ptr<can::CanBus> left_bus_, right_bus_;
-  std::atomic<bool> stop_{false};
-  Latest<PeerTruth> truth_;
-  std::thread thread_;
-};
 
 motor::DiffDriveOptions Options() {
   motor::DiffDriveOptions o;
@@ -108,7 +56,7 @@ TEST(RobotDrive, BringUpDriveDeadmanShutdown) {
   can::InProcessCanNetwork net(clock);
   const motor::DiffDriveOptions mo = Options();
   auto bus = net.connect("master", motor::DiffDriveMaster::Filters(mo));
-  Peers peers(net, clock);
+  RealtimeSimDrives peers(net, clock);
   auto drive = RobotDrive::Create(std::move(bus), mo, clock, {});
   ASSERT_TRUE(drive.ok()) << drive.status().ToString();
   RobotDrive& d = **drive;
@@ -129,7 +77,7 @@ TEST(RobotDrive, BringUpDriveDeadmanShutdown) {
   // 8 cm wheel: 2.5 rad/s = 1630 counts/s), and the odometry (from the drives' TPDO2 positions)
   // moves forward.
   auto forward = [&](Timestamp now) { d.Command(0.2, 0, now); };
-  std::optional<PeerTruth> moving;
+  std::optional<SimDriveTruth> moving;
   ASSERT_TRUE(Poll(
       clock, seconds(10),
       [&] {
