@@ -7,69 +7,18 @@
 // far above what the steps need on a loaded machine.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <thread>
+#include <optional>
 
+#include "daemon/runtime/realtime_sim_drives.h"
 #include "daemon/runtime/robot_drive.h"
 #include "drivers/base/clock.h"
-#include "drivers/base/latest.h"
 #include "drivers/can/in_process_bus.h"
-#include "drivers/sim/drive/sim_drive.h"
 
 namespace omninav {
 namespace {
 
 using std::chrono::milliseconds;
 using std::chrono::seconds;
-
-struct PeerTruth {
-  double left_counts_per_s, right_counts_per_s;  // the plants' true velocities
-  motor::PowerState left_power, right_power;
-};
-
-// The two drives on their own thread, as omninav-simdrive runs them: wait for a frame or a
-// timer, frames first, then step. The truth crosses to the test through a Latest.
-class Peers {
- public:
-  Peers(can::InProcessCanNetwork& net, const Clock& clock)
-      : clock_(clock), left_bus_(net.connect("left")), right_bus_(net.connect("right")) {
-    thread_ = std::thread([this] { Run(); });
-  }
-  ~Peers() {
-    stop_.store(true);
-    thread_.join();
-  }
-  std::optional<PeerTruth> truth() const { return truth_.read(); }
-
- private:
-  void Run() {
-    sim::SimDriveOptions lo, ro;
-    lo.node_id = 1;
-    ro.node_id = 2;
-    sim::SimDrive left(*left_bus_, lo, clock_.now()), right(*right_bus_, ro, clock_.now());
-    while (!stop_.load()) {
-      const Timestamp now = clock_.now();
-      const Timestamp due =
-          std::min(left.next_deadline(milliseconds(2)), right.next_deadline(milliseconds(2)));
-      if (due > now) left_bus_->wait(due - now);
-      left.process_bus();
-      right.process_bus();
-      left.step(clock_.now());
-      right.step(clock_.now());
-      PeerTruth t{};
-      t.left_counts_per_s = left.plant().velocity();
-      t.right_counts_per_s = right.plant().velocity();
-      t.left_power = left.power();
-      t.right_power = right.power();
-      truth_.write(t);
-    }
-  }
-  const Clock& clock_;
-  std::unique_ptr<can::CanBus> left_bus_, right_bus_;
-  std::atomic<bool> stop_{false};
-  Latest<PeerTruth> truth_;
-  std::thread thread_;
-};
 
 motor::DiffDriveOptions Options() {
   motor::DiffDriveOptions o;
@@ -79,6 +28,7 @@ motor::DiffDriveOptions Options() {
   o.geometry.invert_right = true;
   // Generous link timeouts: a loaded CI machine must not read as a dead drive.
   o.drive_heartbeat_timeout = milliseconds(2000);
+  o.drive_consumer_timeout_ms = 3000;  // the drives' view of a silent master
   o.odometry_timeout = milliseconds(500);
   o.sdo_timeout = milliseconds(500);
   o.boot_timeout = milliseconds(3000);
@@ -106,7 +56,7 @@ TEST(RobotDrive, BringUpDriveDeadmanShutdown) {
   can::InProcessCanNetwork net(clock);
   const motor::DiffDriveOptions mo = Options();
   auto bus = net.connect("master", motor::DiffDriveMaster::Filters(mo));
-  Peers peers(net, clock);
+  RealtimeSimDrives peers(net, clock);
   auto drive = RobotDrive::Create(std::move(bus), mo, clock, {});
   ASSERT_TRUE(drive.ok()) << drive.status().ToString();
   RobotDrive& d = **drive;
@@ -123,20 +73,26 @@ TEST(RobotDrive, BringUpDriveDeadmanShutdown) {
   EXPECT_EQ(t0->left_power, motor::PowerState::kOperationEnabled);
   EXPECT_EQ(t0->right_power, motor::PowerState::kOperationEnabled);
 
-  // Forward at 0.2 m/s: the left counter counts up, the mirrored right one down, and the
-  // odometry (from the drives' TPDO2 positions) moves forward.
+  // Forward at 0.2 m/s: the left counter counts up, the mirrored right one down (0.2 m/s on an
+  // 8 cm wheel: 2.5 rad/s = 1630 counts/s), and the odometry (from the drives' TPDO2 positions)
+  // moves forward.
   auto forward = [&](Timestamp now) { d.Command(0.2, 0, now); };
+  std::optional<SimDriveTruth> moving;
+  ASSERT_TRUE(Poll(
+      clock, seconds(10),
+      [&] {
+        moving = peers.truth();
+        return moving && moving->left_counts_per_s > 1000 && moving->right_counts_per_s < -1000;
+      },
+      forward))
+      << "wheels not turning forward";
   ASSERT_TRUE(Poll(
       clock, seconds(10), [&] { return d.odometry().valid && d.odometry().pose.x_m > 0.05; },
       forward))
       << "odometry x " << d.odometry().pose.x_m;
-  const auto moving = peers.truth();
-  ASSERT_TRUE(moving.has_value());
-  // 0.2 m/s on an 8 cm wheel: 2.5 rad/s = 1630 counts/s.
-  EXPECT_GT(moving->left_counts_per_s, 1000);
-  EXPECT_LT(moving->right_counts_per_s, -1000);
   EXPECT_NEAR(d.odometry().pose.y_m, 0.0, 0.01);
   EXPECT_GT(d.odometry().v_mps, 0.1);
+  EXPECT_FALSE(d.motor().fault);
 
   // The control thread goes quiet: the master's deadman zeroes the wheels on its own.
   auto quiet = [](Timestamp) {};
