@@ -280,6 +280,8 @@ void ReadStereo(TableReader& r, StereoConfig& c, std::vector<std::string>* error
   r.Real("baseline_m", &c.baseline_m, 0.0, 2.0, true);
   r.Real("focal_length_px", &c.focal_length_px, 0.0, 100000.0, true);
   r.Real("mount_height_m", &c.mount_height_m, 0.0, 3.0, true);
+  r.Real("mount_forward_m", &c.mount_forward_m, -2.0, 2.0);
+  r.Real("tilt_rad", &c.tilt_rad, -1.5, 1.5);
   r.Integer("num_disparities", &c.num_disparities, 16, 512);
   r.Integer("block_size", &c.block_size, 3, 51);
   r.Real("max_range_m", &c.max_range_m, 0.0, 50.0, true);

@@ -65,9 +65,11 @@ struct StereoConfig {
   double fps = 10.0;
   double baseline_m = 0.12;
   double focal_length_px = 260.0;
-  double mount_height_m = 0.45;
-  int num_disparities = 64;  // multiple of 16
-  int block_size = 9;        // odd
+  double mount_height_m = 0.45;   // the head's tilt axis above the floor
+  double mount_forward_m = 0.15;  // the pan axis ahead of the robot's centre
+  double tilt_rad = 0.30;         // the pair pitched down (positive)
+  int num_disparities = 64;       // multiple of 16
+  int block_size = 9;             // odd
   double max_range_m = 3.0;
   double grid_cell_m = 0.05;
   double grid_size_m = 4.0;

@@ -17,6 +17,7 @@
 
 #include "daemon/runtime/drive_inputs.h"
 #include "daemon/runtime/robot_drive.h"
+#include "daemon/runtime/robot_stereo.h"
 #include "daemon/runtime/sim_robot.h"
 #include "drivers/base/log.h"
 #include "drivers/camera/v4l2_camera.h"
@@ -535,15 +536,38 @@ Status Daemon::StartRobotCamera() {
     pthread_setname_np(pthread_self(), "omni-vision");
     vision_->Run();
   });
-  if (config_.stereo.enabled)
-    OMNI_WARN(kLog,
-              "robot mode: the stereo pair over V4L2 is not wired in yet; no obstacle grid "
-              "(set [stereo] enabled = false to silence this)");
+  if (!config_.stereo.enabled) return Status::Ok();
+  // The stereo pair: two V4L2 cameras paired by timestamp -> the obstacle thread, registered
+  // through the pan head's measured angle when the head reports one.
+  for (auto [dst, device] : {std::pair{&stereo_left_, &config_.stereo.left_device},
+                             std::pair{&stereo_right_, &config_.stereo.right_device}}) {
+    V4l2CameraOptions so;
+    so.device = *device;
+    so.width_px = config_.stereo.width_px;
+    so.height_px = config_.stereo.height_px;
+    so.frame_rate_hz = config_.stereo.fps;
+    *dst = std::make_unique<V4l2Camera>(so);
+  }
+  RobotStereo::PanFn pan = [this]() -> std::optional<double> {
+    if (!robot_drive_) return std::nullopt;
+    const auto m = robot_drive_->motor_state();
+    if (!m || !m->head.present || !m->head.position_valid) return std::nullopt;
+    return m->head.position_rad;
+  };
+  auto stereo = RobotStereo::Create(*perception_, *stereo_left_, *stereo_right_, config_.stereo,
+                                    std::move(pan));
+  if (!stereo) return stereo.take_status();
+  robot_stereo_ = std::move(*stereo);
+  stereo_thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), "omni-stereo");
+    robot_stereo_->Run();
+  });
   return Status::Ok();
 }
 
 void Daemon::StopPerception() {
   if (sensors_) sensors_->RequestStop();
+  if (robot_stereo_) robot_stereo_->RequestStop();
   if (vision_) vision_->RequestStop();
   if (vision_thread_.joinable()) vision_thread_.join();
   if (stereo_thread_.joinable()) stereo_thread_.join();

@@ -6,7 +6,8 @@
 //
 // Threads: command server (epoll), control (fixed rate; SCHED_FIFO when [daemon] realtime and
 // permitted), storage (map file, planner), vision (omni camera -> features -> homing observation,
-// localization, node views) and stereo obstacles (simulation: the rendered pair). They talk
+// localization, node views) and stereo obstacles (simulation: the rendered pair; robot: two V4L2
+// cameras, robot_stereo.h). They talk
 // through Perception (perception.h). Simulation runs them in lockstep with the control loop.
 //
 // Thread-safety: construct, Start() and Run() on the main thread; the object owns every thread
@@ -34,6 +35,7 @@
 namespace omninav {
 
 class RobotDrive;
+class RobotStereo;
 
 // The state machine's tunables from the config's [nav] section.
 sm::Params ParamsFromConfig(const Config& config);
@@ -92,7 +94,9 @@ class Daemon {
   NodeCatalog catalog_;
   std::unique_ptr<StorageWorker> storage_;
   std::unique_ptr<SimSensors> sensors_;
-  std::unique_ptr<FrameSource> camera_;  // robot mode: the omni camera (V4L2)
+  std::unique_ptr<FrameSource> camera_;                      // robot mode: the omni camera (V4L2)
+  std::unique_ptr<FrameSource> stereo_left_, stereo_right_;  // robot mode: the stereo pair
+  std::unique_ptr<RobotStereo> robot_stereo_;
   std::unique_ptr<VisionWorker> vision_;
   std::thread storage_thread_, vision_thread_, stereo_thread_;
   std::unique_ptr<ControlLoop> control_;

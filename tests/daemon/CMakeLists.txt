@@ -33,3 +33,7 @@ omninav_add_test(test_omninavd_hil LABELS hil_guest TIMEOUT 600 SOURCES omninavd
 target_compile_definitions(test_omninavd_hil PRIVATE OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   OMNINAV_TEST_BUILD_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(test_omninavd_hil omninavd omninav omninav-simdrive)
+# Robot mode's stereo obstacle thread (RobotStereo) on a rendered pair.
+omninav_add_test(test_robot_stereo LABELS unit SOURCES robot_stereo_test.cpp
+  LIBS omninav_runtime omninav_sim_world)
+target_compile_definitions(test_robot_stereo PRIVATE OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
