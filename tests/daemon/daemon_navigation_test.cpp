@@ -55,12 +55,12 @@ class DaemonNavigation : public ::testing::Test {
     ASSERT_EQ(std::system(cmd.c_str()), 0);
   }
 
-  void Start() {
+  void Start(std::string world = "") {
+    if (world.empty()) world = daemon_test::SourceDir() + "/etc/worlds/small.json";
     NotifySocket notify(dir_ + "/notify" + std::to_string(starts_++));
-    proc_ = daemon_test::Spawn(
-        {daemon_test::BuildDir() + "/bin/omninavd", "--config", config_, "--db", dir_ + "/map.db",
-         "--world", daemon_test::SourceDir() + "/etc/worlds/small.json", "--socket", socket_},
-        {{"NOTIFY_SOCKET", notify.path()}});
+    proc_ = daemon_test::Spawn({daemon_test::BuildDir() + "/bin/omninavd", "--config", config_,
+                                "--db", dir_ + "/map.db", "--world", world, "--socket", socket_},
+                               {{"NOTIFY_SOCKET", notify.path()}});
     auto seen = notify.Until("READY=1");
     ASSERT_FALSE(seen.empty()) << daemon_test::ReadAll(proc_.out.get());
     auto c = Client::Connect(socket_);
@@ -93,6 +93,18 @@ class DaemonNavigation : public ::testing::Test {
     json s = Status();
     const double end = s["time_s"].get<double>() + seconds;
     while (s["time_s"].get<double>() < end) s = Status();
+    return s;
+  }
+
+  // Polls status until the goal is no longer active (or a bounded number of polls); collects the
+  // navigation phases seen on the way.
+  json WaitForGoal(std::set<std::string>* phases) {
+    json s;
+    for (int i = 0; i < 2000000; ++i) {
+      s = Status();
+      if (s["state"] == "NAVIGATING") phases->insert(s["substate"].get<std::string>());
+      if (s["goal"]["outcome"] != "active") break;
+    }
     return s;
   }
 
@@ -160,12 +172,7 @@ TEST_F(DaemonNavigation, TeachesNodesThenGoesToTheFarOneThroughThePhasesAndKeeps
   r = Call("goto", {{"node", first}});
   ASSERT_EQ(r["ok"], true) << r.dump();
   std::set<std::string> phases;
-  json s;
-  for (int i = 0; i < 2000000; ++i) {
-    s = Status();
-    if (s["state"] == "NAVIGATING") phases.insert(s["substate"].get<std::string>());
-    if (s["goal"]["outcome"] != "active") break;
-  }
+  const json s = WaitForGoal(&phases);
   EXPECT_EQ(s["goal"]["outcome"], "reached") << s.dump();
   EXPECT_TRUE(phases.count("ALIGNMENT"));
   EXPECT_TRUE(phases.count("GENERAL_POSITIONING"));
@@ -191,6 +198,54 @@ TEST_F(DaemonNavigation, TeachesNodesThenGoesToTheFarOneThroughThePhasesAndKeeps
   const json dot = Call("map_export", {{"format", "dot"}});
   ASSERT_EQ(dot["ok"], true) << dot.dump();
   EXPECT_NE(dot["result"]["dot"].get<std::string>().find("graph"), std::string::npos);
+  EXPECT_EQ(Stop(), 0);
+}
+
+// Issue 6's "a box put in the way is avoided": the route is taught in the plain world, then
+// omninavd restarts on the same map in a copy of the world with a box standing on the taught
+// edge. The stereo pair sees it, the robot follows its contour (OBSTACLE_AVOIDANCE) and still
+// reaches the node, touching nothing.
+// DISABLED: not reliable yet. Measured 2026-12-14 (build/bin/test_daemon_navigation
+// --gtest_also_run_disabled_tests --gtest_filter='*Box*'): before the turn-in-place fix in
+// RunObstacleAvoidance the robot stalled beside the box's corner 2 of 2 runs; after it, 1 of 2
+// runs reached the node (0 collisions), the other still circled the box in OBSTACLE_AVOIDANCE
+// <-> GENERAL_POSITIONING after 200 s simulated. Enable once contour following leaves a
+// rounded obstacle toward the target reliably.
+TEST_F(DaemonNavigation, DISABLED_AvoidsABoxPutOnTheTaughtRoute) {
+  Start();
+  json r = Call("map_start");
+  ASSERT_EQ(r["ok"], true) << r.dump();
+  DriveTo(3.8, 0.8);
+  r = Call("node_add", {{"name", "far"}});
+  ASSERT_EQ(r["ok"], true) << r.dump();
+  const int64_t far = r["result"]["node"];
+  ASSERT_EQ(Call("map_stop")["ok"], true);
+  EXPECT_EQ(Stop(), 0);
+
+  std::ifstream in(daemon_test::SourceDir() + "/etc/worlds/small.json");
+  json world = json::parse(in);
+  // 0.3 m square, 0.5 m tall, halfway along the straight edge from the start (1.0, 1.0) to the
+  // node at (3.8, 0.8): free floor of 0.5 m or more on either side.
+  world["boxes"].push_back(
+      {{"center", {2.4, 0.9}},
+       {"size", {0.3, 0.3}},
+       {"height", 0.5},
+       {"texture", {{"procedural", "noise"}, {"seed", 21}, {"color", {60, 120, 60}}}}});
+  const std::string boxed = dir_ + "/small-with-box.json";
+  std::ofstream(boxed) << world.dump(1);
+  Start(boxed);  // at the world's start pose, the first node's place
+
+  r = Call("goto", {{"node", far}});
+  ASSERT_EQ(r["ok"], true) << r.dump();
+  std::set<std::string> phases;
+  const json s = WaitForGoal(&phases);
+  EXPECT_EQ(s["goal"]["outcome"], "reached") << s.dump();
+  EXPECT_TRUE(phases.count("OBSTACLE_AVOIDANCE")) << "the box was not seen";
+  EXPECT_LT(
+      std::hypot(s["truth"]["x_m"].get<double>() - 3.8, s["truth"]["y_m"].get<double>() - 0.8),
+      0.10)
+      << s.dump();
+  EXPECT_EQ(s["truth"]["collisions"], 0) << s.dump();
   EXPECT_EQ(Stop(), 0);
 }
 
