@@ -288,6 +288,7 @@ void ReadStereo(TableReader& r, StereoConfig& c, std::vector<std::string>* error
   r.Real("grid_cell_m", &c.grid_cell_m, 0.005, 1.0);
   r.Real("grid_size_m", &c.grid_size_m, 0.5, 50.0);
   r.Real("grid_decay_s", &c.grid_decay_s, 0.0, 600.0, true);
+  r.Integer("max_skew_ms", &c.max_skew_ms, 0, 1000);
   r.Finish();
   if (c.num_disparities % 16 != 0)
     errors->push_back("[stereo] num_disparities = " + std::to_string(c.num_disparities) +

@@ -68,6 +68,7 @@ struct StereoConfig {
   double mount_height_m = 0.45;   // the head's tilt axis above the floor
   double mount_forward_m = 0.15;  // the pan axis ahead of the robot's centre
   double tilt_rad = 0.30;         // the pair pitched down (positive)
+  int64_t max_skew_ms = 5;        // left and right frames further apart are not a pair
   int num_disparities = 64;       // multiple of 16
   int block_size = 9;             // odd
   double max_range_m = 3.0;

@@ -152,6 +152,9 @@ class Daemon::Handler : public RequestHandler {
         if (d_.robot_drive_)
           if (auto m = d_.robot_drive_->motor_state()) j["drives"] = DrivesJson(*m);
         if (d_.vision_) j["camera"] = d_.CameraJson();
+        if (auto o = d_.perception_->obstacles.read(); o && o->valid)
+          j["obstacles"] = {{"occupied_cells", o->occupied_count},
+                            {"age_s", ToSeconds(d_.clock_->now() - o->stamp)}};
         server.Send(client, protocol::FormatOk(r.id, j));
         return;
       }

@@ -28,6 +28,20 @@ obstacle::StereoHeadMount StereoMountFromConfig(const StereoConfig& c) {
   return m;
 }
 
+sim::StereoOptions SimStereoOptionsFromConfig(const StereoConfig& c) {
+  sim::StereoOptions so;
+  so.baseline_m = c.baseline_m;
+  so.height_m = c.mount_height_m;
+  so.tilt_rad = c.tilt_rad;
+  so.mount_forward_m = c.mount_forward_m;
+  so.intrinsics.width_px = c.width_px;
+  so.intrinsics.height_px = c.height_px;
+  so.intrinsics.fx_px = so.intrinsics.fy_px = c.focal_length_px;
+  so.intrinsics.cx_px = (c.width_px - 1) / 2.0;
+  so.intrinsics.cy_px = (c.height_px - 1) / 2.0;
+  return so;
+}
+
 Result<obstacle::StereoObstacleParams> StereoParamsFromConfig(const StereoConfig& c) {
   obstacle::StereoObstacleParams p;
   p.disparity.num_disparities_px = c.num_disparities;
@@ -54,7 +68,7 @@ RobotStereo::RobotStereo(Perception& p, FrameSource& left, FrameSource& right,
                          const StereoConfig& c, const obstacle::StereoObstacleParams& params,
                          PanFn measured_pan)
     : p_(p),
-      pair_(left, right),
+      pair_(left, right, StereoPairOptions{std::chrono::milliseconds(c.max_skew_ms)}),
       tilt_rad_(c.tilt_rad),
       mapper_(StereoCalibrationFromConfig(c), StereoMountFromConfig(c), params),
       measured_pan_(std::move(measured_pan)) {}

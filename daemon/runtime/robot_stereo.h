@@ -19,12 +19,15 @@
 #include "daemon/runtime/perception.h"
 #include "drivers/camera/frame_source.h"
 #include "drivers/camera/stereo_pair.h"
+#include "drivers/sim/stereo_renderer.h"
 #include "nav/obstacle/stereo_obstacles.h"
 
 namespace omninav {
 
 obstacle::StereoCalibration StereoCalibrationFromConfig(const StereoConfig& c);
 obstacle::StereoHeadMount StereoMountFromConfig(const StereoConfig& c);
+// The simulated pair that a [stereo] section describes (omninav-simcam, tests).
+sim::StereoOptions SimStereoOptionsFromConfig(const StereoConfig& c);
 // Fails with a message naming [stereo] when the geometry or the SGBM settings are unusable.
 Result<obstacle::StereoObstacleParams> StereoParamsFromConfig(const StereoConfig& c);
 

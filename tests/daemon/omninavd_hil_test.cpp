@@ -133,16 +133,22 @@ class OmninavdHil : public ::testing::Test {
   }
   // The simulated omni camera on the v4l2loopback node /dev/video10, the robot at the small
   // world's start pose, with the calibration omninavd uses.
-  void StartCamera() {
+  // `outputs`: the devices to write (omni by default) and the pose.
+  void StartCamera(std::vector<std::string> outputs = {"--device", "/dev/video10"}) {
     const std::string log = logs_ + "/omninavd-hil-simcam.log";
-    camera_ = Child(
-        {BuildDir() + "/bin/omninav-simcam", "--world", SourceDir() + "/etc/worlds/small.json",
-         "--config", Config(), "--device", "/dev/video10", "--fps", "1"},
-        log);
+    std::vector<std::string> argv = {BuildDir() + "/bin/omninav-simcam",
+                                     "--world",
+                                     SourceDir() + "/etc/worlds/small.json",
+                                     "--config",
+                                     Config(),
+                                     "--fps",
+                                     "1"};
+    argv.insert(argv.end(), outputs.begin(), outputs.end());
+    camera_ = Child(argv, log);
     ASSERT_TRUE(PollUntil(seconds(60), [&] { return Slurp(log).find("fps") != std::string::npos; }))
         << "omninav-simcam did not start: " << Slurp(log);
   }
-  std::string Config() const { return SourceDir() + "/tests/daemon/omninavd_hil.toml"; }
+  std::string Config() const { return SourceDir() + "/tests/daemon/" + config_name_; }
   // Figures for the README / issue 7, kept in the build folder (the guest's stdout is not).
   void Figure(const std::string& what, double value_s) {
     char line[256];
@@ -195,7 +201,7 @@ class OmninavdHil : public ::testing::Test {
     return {WaitExit(p.pid), out};
   }
 
-  std::string dir_, logs_, socket_;
+  std::string dir_, logs_, socket_, config_name_ = "omninavd_hil.toml";
   std::vector<Child> drives_;
   Child daemon_, camera_;
 };
@@ -345,6 +351,30 @@ TEST_F(OmninavdHil, DrivesOnVcan0ThroughTheCliAndStopOnTheirOwnAfterKill9) {
                                  right["power"] != "operation-enabled";
                         }))
       << left.dump() << " " << right.dump();
+}
+
+// The stereo pair on V4L2: omninav-simcam writes the rendered pair (the robot facing room A's
+// north wall, its pan axis 1.2 m away) into /dev/video9 and /dev/video10; omninavd's obstacle
+// thread pairs them by timestamp, runs SGBM and marks the wall in the local grid.
+TEST_F(OmninavdHil, StereoPairOnV4l2LoopbackMarksTheWallAhead) {
+  config_name_ = "omninavd_hil_stereo.toml";
+  ASSERT_NO_FATAL_FAILURE(
+      StartCamera({"--left", "/dev/video9", "--right", "/dev/video10", "--pose", "1.5,2.65,90"}));
+  MonotonicClock clock;
+  const Timestamp start = clock.now();
+  ASSERT_NO_FATAL_FAILURE(StartDaemon("omninavd-hil-stereo.log"));
+  json st;
+  ASSERT_TRUE(PollUntil(seconds(180),
+                        [&] {
+                          st = Status();
+                          return st.is_object() && st.contains("obstacles") &&
+                                 st["obstacles"]["occupied_cells"].get<int>() >= 5;
+                        }))
+      << "no obstacle from the stereo pair: " << st.dump() << "\nlog:\n"
+      << Slurp(logs_ + "/omninavd-hil-stereo.log");
+  Figure("stereo pair on v4l2loopback -> the wall in the obstacle grid, after omninavd's start",
+         ToSeconds(clock.now() - start));
+  EXPECT_EQ(daemon_.Stop(SIGTERM), 0);
 }
 
 }  // namespace

@@ -45,17 +45,7 @@ obstacle::ObstacleSnapshot RunStereo(double pan_rad, uint64_t pairs) {
   auto world = sim::LoadWorld(Source("etc/worlds/small.json"));
   EXPECT_TRUE(world.ok());
   StereoConfig c;  // the defaults are the simulated pair's geometry
-  sim::StereoOptions so;
-  so.baseline_m = c.baseline_m;
-  so.height_m = c.mount_height_m;
-  so.tilt_rad = c.tilt_rad;
-  so.mount_forward_m = c.mount_forward_m;
-  so.intrinsics.width_px = c.width_px;
-  so.intrinsics.height_px = c.height_px;
-  so.intrinsics.fx_px = so.intrinsics.fy_px = c.focal_length_px;
-  so.intrinsics.cx_px = (c.width_px - 1) / 2.0;
-  so.intrinsics.cy_px = (c.height_px - 1) / 2.0;
-  sim::StereoRenderer renderer(*world, so);
+  sim::StereoRenderer renderer(*world, SimStereoOptionsFromConfig(c));
   sim::StereoFrame frame;
   // Room A's north wall (y = 4, noise-textured) ahead: facing +y at y = 2.65 the pan axis (0.15 m
   // ahead) is 1.2 m from it; the west wall (x = 0) is 1.5 m to the left.
