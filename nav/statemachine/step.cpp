@@ -647,17 +647,7 @@ Twist Stepper::RunObstacleAvoidance(const Target& t) {
   }
   const Twist cmd =
       obstacle::ContourFollowCommand(in_.obstacles, in_.odom.pose, s().avoid_side, p_.contour);
-  Twist out = ConstrainByGrid(cmd);
-  if (cmd.v_mps > 0 && out.v_mps <= 0) {
-    // The contour law's front sector (+-35 deg) is clear but the robot's corridor is not: a corner
-    // of the obstacle sits just beside the nose. Standing still here would hold until the 6 s
-    // run out and then head straight back into it, so turn away from the followed side on the
-    // spot, as the law itself does for a blocked front (a round footprint can always turn).
-    out.v_mps = 0;
-    out.w_radps = -(s().avoid_side >= 0 ? 1.0 : -1.0) * p_.contour.max_turn_radps;
-    s().hold = Reason::kNone;
-  }
-  return out;
+  return ConstrainByGrid(cmd);
 }
 
 Twist Stepper::RunPoseStabilization(const Target& t) {

@@ -206,11 +206,12 @@ TEST_F(DaemonNavigation, TeachesNodesThenGoesToTheFarOneThroughThePhasesAndKeeps
 // edge. The stereo pair sees it, the robot follows its contour (OBSTACLE_AVOIDANCE) and still
 // reaches the node, touching nothing.
 // DISABLED: not reliable yet. Measured 2026-12-14 (build/bin/test_daemon_navigation
-// --gtest_also_run_disabled_tests --gtest_filter='*Box*'): before the turn-in-place fix in
-// RunObstacleAvoidance the robot stalled beside the box's corner 2 of 2 runs; after it, 1 of 2
-// runs reached the node (0 collisions), the other still circled the box in OBSTACLE_AVOIDANCE
-// <-> GENERAL_POSITIONING after 200 s simulated. Enable once contour following leaves a
-// rounded obstacle toward the target reliably.
+// --gtest_also_run_disabled_tests --gtest_filter='*Box*'): the robot stalls beside the box's
+// corner (the contour law's +-35 deg front sector is clear while the robot's corridor is not, so
+// ConstrainByGrid scales v to 0) in 2 of 2 runs. Turning in place in that case made 1 of 2 runs
+// reach the node but broke the drive-fault recovery of `omninav-bench faults` (stuck cycling
+// OBSTACLE_AVOIDANCE <-> GENERAL_POSITIONING), so it was reverted; contour following needs the
+// corridor check inside its own law.
 TEST_F(DaemonNavigation, DISABLED_AvoidsABoxPutOnTheTaughtRoute) {
   Start();
   json r = Call("map_start");
