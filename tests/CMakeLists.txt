@@ -11,6 +11,11 @@ function(omninav_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  # Sanitizer builds (etc/dev/sanitize.sh) run 2-15x slower; ctest --timeout cannot raise a
+  # TIMEOUT property, so the limit itself is scaled there.
+  if(OMNINAV_SANITIZE)
+    math(EXPR T_TIMEOUT "${T_TIMEOUT} * 5")
+  endif()
   set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
     ENVIRONMENT "OMNINAV_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMNINAV_BUILD_DIR=${PROJECT_BINARY_DIR}")
 endfunction()

@@ -31,11 +31,11 @@
 #include "daemon/runtime/mailboxes.h"
 #include "daemon/runtime/motion.h"
 #include "daemon/runtime/perception.h"
+#include "daemon/runtime/spsc_queue.h"
 #include "drivers/base/clock.h"
 #include "drivers/base/latest.h"
 #include "nav/statemachine/params.h"
 #include "nav/statemachine/step.h"
-#include "readerwriterqueue.h"
 
 namespace omninav {
 

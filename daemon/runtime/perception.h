@@ -24,6 +24,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "daemon/runtime/spsc_queue.h"
 #include "daemon/services/node_storage.h"
 #include "daemon/services/observation.h"
 #include "drivers/base/latest.h"
@@ -31,7 +32,6 @@
 #include "nav/obstacle/obstacle_snapshot.h"
 #include "nav/statemachine/effects.h"
 #include "nav/statemachine/inputs.h"
-#include "readerwriterqueue.h"
 
 namespace omninav {
 

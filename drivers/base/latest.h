@@ -1,10 +1,13 @@
 // Latest<T>: single-writer, many-reader mailbox for small trivially-copyable values (odometry,
 // wheel commands, state snapshots, observation summaries).
 //
-// A sequence lock over relaxed atomic words: the writer never waits, readers retry only while a
-// write is in progress and always see a complete, newest value. Because every access is atomic
-// the pattern is free of data races in the C++ memory model (and clean under ThreadSanitizer).
-// No allocation, no syscalls: safe on the control thread's cycle.
+// A sequence lock over atomic words: the writer never waits, readers retry only while a write is
+// in progress and always see a complete, newest value. Because every access is atomic the pattern
+// is free of data races in the C++ memory model. The words are stored with release and loaded
+// with acquire instead of relaxed accesses between std::atomic_thread_fence()s: ThreadSanitizer
+// does not model stand-alone fences (GCC 12 rejects them under -fsanitize=thread, -Wtsan), and on
+// x86 both forms compile to plain moves. No allocation, no syscalls: safe on the control thread's
+// cycle.
 //
 // Thread-safety: write() from exactly one thread at a time; read() from any thread.
 #pragma once
@@ -29,8 +32,9 @@ class Latest {
     std::memcpy(buf.data(), &value, sizeof(T));
     const uint64_t s = seq_.load(std::memory_order_relaxed);
     seq_.store(s + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    for (size_t i = 0; i < kWords; ++i) words_[i].store(buf[i], std::memory_order_relaxed);
+    // Release per word: a reader that sees any word of this write also sees the odd sequence
+    // number stored before it, so it retries instead of keeping a torn value.
+    for (size_t i = 0; i < kWords; ++i) words_[i].store(buf[i], std::memory_order_release);
     seq_.store(s + 2, std::memory_order_release);
   }
 
@@ -41,8 +45,8 @@ class Latest {
     do {
       s1 = seq_.load(std::memory_order_acquire);
       if (s1 & 1) continue;
-      for (size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
+      // Acquire per word: the second sequence load below cannot move before the word loads.
+      for (size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_acquire);
       s2 = seq_.load(std::memory_order_relaxed);
       if (s1 == s2) break;
     } while (true);

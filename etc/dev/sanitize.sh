@@ -17,10 +17,13 @@ jobs=${OMNINAV_SANITIZE_JOBS:-2}
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-/work}
 
 # The TSan targets: tests of drivers/base, drivers/can, drivers/motor and daemon/ (runtime,
-# server, services), plus the executables the daemon tests start. The rest is single-threaded.
+# server, services, robot mode's CAN and stereo threads), the simulated frame source (a capture
+# thread on the sim clock), plus the executables the daemon tests start. The rest is
+# single-threaded.
 tsan_tests=(test_base test_can test_motor test_daemon_config test_daemon_protocol
   test_command_server test_omninavd test_services_observation test_services_localize
-  test_services_route_planner test_services_node_storage test_daemon_navigation)
+  test_services_route_planner test_services_node_storage test_daemon_navigation test_robot_drive
+  test_robot_stereo test_sim_frame_source)
 tsan_targets=("${tsan_tests[@]}" omninavd omninav)
 
 stage() {  # stage NAME SANITIZER BUILD_DIR "BUILD_TARGETS" CTEST_ARGS...
@@ -39,10 +42,15 @@ stage() {  # stage NAME SANITIZER BUILD_DIR "BUILD_TARGETS" CTEST_ARGS...
   # shellcheck disable=SC2086 # targets is a word list ("" builds everything)
   nice -n 10 cmake --build "$dir" -j "$jobs" ${targets:+--target $targets}
   local t1=$SECONDS
+  echo "== $name: build $((t1 - t0)) s wall; CPU user/sys of finished children so far: $(cpu)"
   echo "== $name: tests ($*)"
   (cd "$dir" && nice -n 10 ctest --output-on-failure --timeout 1800 -j "$jobs" "$@")
-  echo "== $name: build $((t1 - t0)) s, tests $((SECONDS - t1)) s"
+  echo "== $name: build $((t1 - t0)) s, tests $((SECONDS - t1)) s wall; CPU so far: $(cpu)"
 }
+
+# Cumulative user and system CPU of this script's finished children (the builds and tests), the
+# second line of bash's `times`.
+cpu() { times | tail -n 1; }
 
 supp=$top/etc/dev
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}

@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "daemon/cli/client.h"
-#include "readerwriterqueue.h"
+#include "daemon/runtime/spsc_queue.h"
 
 namespace omninav {
 namespace {
