@@ -181,7 +181,7 @@ sm::LocalizationInput RoamMission::Localize(uint32_t request_id) {
     li.request_id = request_id;
     return li;
   }
-  return services::LocalizeView(request_id, *cur, Views(nodes_));
+  return services::LocalizeView(request_id, *cur, Views(nodes_), edges_);
 }
 
 sm::Route RoamMission::Plan(uint32_t request_id, uint32_t from, uint32_t to) const {
@@ -519,6 +519,7 @@ TargetResult RoamMission::RunTarget(std::optional<uint32_t> goal) {
   recent_events_.clear();
   const double end = r.start_s + opt_.target_timeout_s;
   double fault_healthy_s = 0;
+  bool reset_sent = false;  // ResetFault sent, the state machine has not left FAULT yet
   double retry_at_s = -1;
   int retries = 0;
   bool done = false;
@@ -546,17 +547,22 @@ TargetResult RoamMission::RunTarget(std::optional<uint32_t> goal) {
       Send(go);
     }
     if (retries >= 3 && retry_at_s < 0 && state_.mode == sm::Mode::kReady) break;
-    // Supervisor: a fault is reset once the drives are healthy again, then the goal re-issued.
+    // Supervisor: a fault is reset once the drives are healthy again. The state machine resumes
+    // the goal itself (on odometry, or by relocalizing); the goal is re-issued only if the reset
+    // left it READY (resume_goal_after_fault off), so a resumed mission sees no rejected goto.
     if (state_.mode == sm::Mode::kFault) {
       const bool healthy = in_.motor.operational && !in_.motor.fault;
       fault_healthy_s = healthy ? fault_healthy_s + kCycleS : 0;
-      if (fault_healthy_s >= 0.5) {
+      if (fault_healthy_s >= 0.5) {  // again every 0.5 s while it stays refused
         sm::Command reset;
         reset.kind = sm::CommandKind::kResetFault;
         Send(reset);
-        Send(go);
+        reset_sent = true;
         fault_healthy_s = 0;
       }
+    } else if (reset_sent) {
+      reset_sent = false;
+      if (state_.mode == sm::Mode::kReady) Send(go);
     }
   }
   r.end_s = robot_->sim_seconds();

@@ -318,6 +318,15 @@ void ControlLoop::HandleEffects(const sm::StepOutput& out, const ControlCommand*
       case sm::Event::kHomingFailed:
         OMNI_NOTICE(kLog, "homing to node %u failed: relocalize and replan", e.node);
         break;
+      case sm::Event::kFaultResumed:
+        OMNI_NOTICE(kLog, "fault reset: resuming the leg to node %u on odometry", e.node);
+        break;
+      case sm::Event::kConfirmByHoming:
+        OMNI_NOTICE(kLog,
+                    "localization ambiguous between neighbours %u and %u: homing to %u to "
+                    "localize again there",
+                    e.node, e.other_node, e.node);
+        break;
       case sm::Event::kNodeStoreFailed:
         // The store timed out or failed: whoever waits for it hears so.
         for (Deferred& d : deferred_) {

@@ -71,7 +71,8 @@ void VisionWorker::Process(const Frame& frame) {
   stores_.clear();
 
   if (localize_request_ != 0) {
-    p_.localization.write(services::LocalizeView(localize_request_, *cur, snap->views));
+    p_.localization.write(
+        services::LocalizeView(localize_request_, *cur, snap->views, snap->graph.edges));
     localize_request_ = 0;
   }
 

@@ -8,7 +8,7 @@
 namespace omninav::services {
 
 sm::LocalizationInput LocalizeView(uint32_t request_id, const FeatureSet& cur,
-                                   std::span<const NodeView> nodes,
+                                   std::span<const NodeView> nodes, std::span<const EdgeView> edges,
                                    const LocalizeOptions& options) {
   sm::LocalizationInput li;
   li.request_id = request_id;
@@ -37,6 +37,12 @@ sm::LocalizationInput LocalizeView(uint32_t request_id, const FeatureSet& cur,
   for (size_t k = 0; k < c.size() && k < sm::kMaxCandidates; ++k) {
     li.candidates[k] = nodes[c[k].i].id;
     li.num_candidates = static_cast<uint8_t>(k + 1);
+  }
+  if (!li.accepted && li.num_candidates >= 2) {
+    const uint32_t a = li.candidates[0], b = li.candidates[1];
+    li.best_two_adjacent = std::any_of(edges.begin(), edges.end(), [&](const EdgeView& e) {
+      return (e.first == a && e.second == b) || (e.first == b && e.second == a);
+    });
   }
   return li;
 }

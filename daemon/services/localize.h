@@ -19,9 +19,11 @@ struct LocalizeOptions {
 };
 
 // The answer to the state machine's Effect::kLocalize `request_id`. Not accepted (no node) when
-// no node has enough matches; not accepted (candidates listed) when the best is ambiguous.
+// no node has enough matches; not accepted (candidates listed) when the best is ambiguous, with
+// best_two_adjacent set when one of `edges` joins the two best candidates.
 sm::LocalizationInput LocalizeView(uint32_t request_id, const FeatureSet& current,
                                    std::span<const NodeView> nodes,
+                                   std::span<const EdgeView> edges = {},
                                    const LocalizeOptions& options = {});
 
 }  // namespace omninav::services

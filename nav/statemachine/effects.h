@@ -37,7 +37,9 @@ enum class Event : uint8_t {
   kGoalReached,         // node
   kHomingFailed,        // node that could not be reached
   kAlignmentTimeout,
-  kHoldChanged,  // reason: new hold reason (kNone: moving again)
+  kHoldChanged,      // reason: new hold reason (kNone: moving again)
+  kFaultResumed,     // node: the interrupted leg's target, resumed on odometry after a reset
+  kConfirmByHoming,  // node, other_node: homing to the ambiguous best candidate to localize again
   kEffectsOverflow,
 };
 

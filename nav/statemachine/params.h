@@ -78,7 +78,19 @@ struct Params {
   // pose): a pass-through node whose homing fails is passed on odometry and the next one homes;
   // a failed localization replans from the last node instead of giving up.
   double odometry_trust_distance_m = 6.0;  // 0: never (always relocalize)
-  bool resume_goal_after_fault = true;     // ResetFault relocalizes and replans to the goal
+  bool resume_goal_after_fault = true;     // ResetFault resumes the goal (see below)
+  // A motor fault may leave the wheels' last motion unmeasured: after a bus-off the master
+  // re-finds the drives with NMT reset (their counters restart, odometry re-bases) and the
+  // travel until they stopped on their own (consumer heartbeat timeout) is not seen. Entering
+  // FAULT counts this much travel against odometry_trust_distance_m. If odometry is still
+  // trusted at the reset, the interrupted leg resumes from the odometry map pose (the next
+  // node's homing re-anchors it); otherwise the robot relocalizes and replans.
+  double fault_untracked_travel_m = 0.3;
+  // A localization refused as ambiguous (r_second / r_best > 0.7) whose two best candidates are
+  // graph neighbours, on a mission: home (POSE_STABILIZATION) to the best candidate, then
+  // localize again there. Only that second localization, passing the ratio test, accepts a node;
+  // the homing itself never sets the robot's node or map pose.
+  bool confirm_ambiguous_by_homing = true;
 
   // Stereo head pan follows the commanded motion.
   double pan_lookahead_s = 1.0;

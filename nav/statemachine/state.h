@@ -56,6 +56,10 @@ struct State {
   double plan_elapsed_s = 0;
   int relocalize_attempts = 0;
   uint32_t fault_goal_node = kNoNode;  // goal interrupted by a fault (resumed on reset)
+  Phase fault_phase = Phase::kNone;    // ... and the phase it interrupted
+  // NAVIGATING/POSE_STABILIZATION onto an ambiguous localization's best candidate, to localize
+  // again there (Params::confirm_ambiguous_by_homing); kNoNode otherwise. Not the robot's node.
+  uint32_t confirm_node = kNoNode;
   Route route;
   int leg_index = 0;  // -1: stabilizing on the route's start node
 

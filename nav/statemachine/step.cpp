@@ -30,7 +30,8 @@ Target CurrentTarget(const State& s) {
     t.node = s.route.start_node;
     t.pose = s.route.start_pose;
     t.has_heading = s.route.start_has_heading;
-    t.pass_through = s.route.num_legs > 0;
+    // Confirming an ambiguous localization only needs the robot where the view decides.
+    t.pass_through = s.route.num_legs > 0 || s.confirm_node != kNoNode;
   } else if (s.leg_index < s.route.num_legs) {
     const RouteLeg& leg = s.route.legs[static_cast<size_t>(s.leg_index)];
     t.node = leg.to_node;
@@ -87,15 +88,21 @@ class Stepper {
   }
 
   void EnterMode(Mode m, Reason why) {
+    const Phase was = s().phase;
     s().mode = m;
     s().reason = why;
     s().mode_since = now_;
     s().drive_active = false;
+    s().confirm_node = kNoNode;
     if (m != Mode::kNavigating) EnterPhase(Phase::kNone);
     if (m == Mode::kFault) {
-      // Remembered so that a reset can resume the mission (after relocalizing: the robot may
-      // have been pushed while the drives were off).
+      // Remembered so that a reset can resume the mission: on odometry when it is still
+      // trusted, else after relocalizing (the robot may have been pushed while the drives were
+      // off).
       s().fault_goal_node = s().has_goal ? s().goal_node : kNoNode;
+      s().fault_phase = s().has_goal ? was : Phase::kNone;
+      // The drives may have moved unmeasured until they stopped (Params).
+      s().odom_since_pin_m += p_.fault_untracked_travel_m;
     }
     if (m == Mode::kStopped || m == Mode::kFault || m == Mode::kReady) {
       s().fallback_node = kNoNode;
@@ -146,6 +153,10 @@ class Stepper {
   void AddNode();
   void StartLocalizing();
   void StartPlanning();
+  // ResetFault: resumes the interrupted leg on the odometry map pose; false (nothing done) when
+  // odometry is no longer trusted or the fault did not interrupt a motion phase.
+  bool ResumeLegOnOdometry(uint32_t goal);
+  void ConfirmByHoming(const LocalizationInput& r);
   void AcceptRoute(const Route& r);
   void HomingFailed(const Target& t);
   void LegDone(const Target& t);
@@ -226,9 +237,11 @@ void Stepper::HandleCommand() {
       if (m != Mode::kFault) return;
       if (!in_.motor.valid || in_.motor.fault) return Reject(Reason::kMotorFault);
       if (p_.resume_goal_after_fault && s().fault_goal_node != kNoNode) {
-        s().has_goal = true;
-        s().goal_node = s().fault_goal_node;
+        const uint32_t goal = s().fault_goal_node;
         s().fault_goal_node = kNoNode;
+        if (ResumeLegOnOdometry(goal)) return;
+        s().has_goal = true;
+        s().goal_node = goal;
         s().map_pose_known = false;  // where are we? relocalize, then replan
         s().current_node = kNoNode;
         return StartLocalizing();
@@ -363,6 +376,40 @@ void Stepper::StartPlanning() {
   Push(e);
 }
 
+bool Stepper::ResumeLegOnOdometry(uint32_t goal) {
+  const Phase ph = s().fault_phase;
+  s().fault_phase = Phase::kNone;
+  const bool motion = ph == Phase::kAlignment || ph == Phase::kGeneralPositioning ||
+                      ph == Phase::kObstacleAvoidance || ph == Phase::kPoseStabilization;
+  const bool leg_valid = s().leg_index >= -1 && s().leg_index < s().route.num_legs;
+  if (!motion || !leg_valid || !odom_fresh_ || !OdometryTrusted()) return false;
+  // The route and leg survived in the state; the graph cannot change while in FAULT.
+  EnterMode(Mode::kNavigating, Reason::kNone);
+  s().has_goal = true;
+  s().goal_node = goal;
+  // Contour following restarts from GENERAL_POSITIONING, which turns to the target first.
+  EnterPhase(ph == Phase::kObstacleAvoidance ? Phase::kGeneralPositioning : ph);
+  Log(Event::kFaultResumed, Reason::kNone, CurrentTarget(s()).node);
+  return true;
+}
+
+void Stepper::ConfirmByHoming(const LocalizationInput& r) {
+  const uint32_t goal = s().goal_node;
+  EnterMode(Mode::kNavigating, Reason::kLocalizationFailed);
+  s().has_goal = true;
+  s().goal_node = goal;
+  // A route of just its start node: POSE_STABILIZATION onto the candidate (leg -1), no heading.
+  Route only;
+  only.found = true;
+  only.start_node = r.node;
+  only.start_pose = r.node_pose;
+  s().route = only;
+  s().leg_index = -1;
+  EnterPhase(Phase::kPoseStabilization);
+  s().confirm_node = r.node;
+  Log(Event::kConfirmByHoming, Reason::kLocalizationFailed, r.node, r.candidates[1]);
+}
+
 void Stepper::AcceptRoute(const Route& r) {
   s().pending_plan_request = 0;
   if (!r.found || r.num_legs > kMaxRouteLegs) {
@@ -390,7 +437,9 @@ void Stepper::AcceptRoute(const Route& r) {
 void Stepper::HomingFailed(const Target& t) {
   const uint32_t node = t.node;
   Log(Event::kHomingFailed, Reason::kHomingFailed, node);
-  if (t.pass_through && OdometryTrusted()) {
+  // Homing onto an ambiguous candidate failed: nothing is known about the pose; localize again.
+  const bool confirming = s().confirm_node != kNoNode;
+  if (t.pass_through && !confirming && OdometryTrusted()) {
     // Homing at a node the route only passes was to re-anchor odometry; odometry is still good
     // enough to drive on to the next node, whose homing anchors it again. (Relocalizing here
     // would ask the camera that just failed to see this place.)
@@ -406,7 +455,7 @@ void Stepper::HomingFailed(const Target& t) {
   }
   // Relocalize (the node we believed in may have moved or be occluded), then replan.
   const uint32_t goal = s().goal_node;
-  const bool trusted = OdometryTrusted();
+  const bool trusted = !confirming && OdometryTrusted();
   StartLocalizing();
   s().has_goal = true;
   s().goal_node = goal;
@@ -419,6 +468,15 @@ void Stepper::HomingFailed(const Target& t) {
 }
 
 void Stepper::LegDone(const Target& t) {
+  if (s().confirm_node != kNoNode) {
+    // Homing converged on the ambiguous candidate. That is no proof of the place: localize
+    // again here, and only an answer passing the ratio test sets the node and map pose.
+    const uint32_t goal = s().goal_node;
+    StartLocalizing();
+    s().has_goal = true;
+    s().goal_node = goal;
+    return;
+  }
   // Homing put the robot on the node: absorb the odometry drift into the correction.
   const double theta = t.has_heading && s().final_align ? t.pose.theta_rad : Map().theta_rad;
   Pin(t.pose.x_m, t.pose.y_m, theta);
@@ -517,6 +575,13 @@ Twist Stepper::RunLocalizing() {
         StartPlanning();
         s().skip_start_homing = s().current_node != s().goal_node;
         s().rehome_goal = s().current_node == s().goal_node;
+      } else if (s().has_goal && p_.confirm_ambiguous_by_homing && r.best_two_adjacent &&
+                 r.node != kNoNode && r.num_candidates >= 2 &&
+                 s().relocalize_attempts < p_.relocalize_max_attempts) {
+        // Between two neighbouring nodes that look alike: go to the likelier one and look
+        // again from there (counts as an attempt, so a place that never decides gives up).
+        ++s().relocalize_attempts;
+        ConfirmByHoming(r);
       } else if (s().has_goal && s().relocalize_attempts < p_.relocalize_max_attempts) {
         // On a mission: ask again (people may have been in the way of the panorama).
         ++s().relocalize_attempts;

@@ -3,14 +3,17 @@
 // READY/STOPPED --StartMapping--> MAPPING (AddNode -> Effect kStoreNode, connected to the
 //   previous node; StopMapping -> READY)
 // READY/STOPPED --Localize--> LOCALIZING (Effect kLocalize; accepted node -> READY, candidates
-//   logged otherwise)
+//   logged otherwise; on a mission, an ambiguous answer whose two best candidates are graph
+//   neighbours homes onto the best one (NAVIGATING/POSE_STABILIZATION, State::confirm_node) and
+//   localizes again there: only an answer passing the ratio test accepts a node)
 // READY/STOPPED --Goto--> [LOCALIZING if the robot's node is unknown] -> NAVIGATING/PLANNING
 //   (Effect kPlanRoute; Command kRoute answers) -> [POSE_STABILIZATION on the start node] ->
 //   per leg: ALIGNMENT -> GENERAL_POSITIONING <-> OBSTACLE_AVOIDANCE (bounded contour following)
 //   -> POSE_STABILIZATION (Eq. 4 homing, hysteresis, final heading) -> next leg ... -> READY
 //   (goal_reached). Homing failure -> LOCALIZING -> PLANNING again (relocalize and replan).
 // any --Stop--> STOPPED; any --motor fault--> FAULT (ResetFault -> READY, or, if a goal was
-//   interrupted, LOCALIZING -> PLANNING to resume it). Both: wheels zero.
+//   interrupted: the interrupted leg again while odometry is trusted, counting
+//   Params::fault_untracked_travel_m against it; else LOCALIZING -> PLANNING). Both: wheels zero.
 // Stale odometry / motor status, a stale camera while homing, a stale obstacle grid while
 // driving by odometry: wheels zero, State::hold says why, timers of the phase do not run.
 //

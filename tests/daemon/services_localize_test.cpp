@@ -40,6 +40,24 @@ TEST(ServicesLocalize, NoNodesOrTwinsAreNotAccepted) {
   EXPECT_FALSE(amb.accepted);
   EXPECT_NEAR(amb.ratio, 1.0f, 1e-6);
   EXPECT_EQ(amb.num_candidates, 2);
+  EXPECT_FALSE(amb.best_two_adjacent);  // no edges given
+}
+
+TEST(ServicesLocalize, TellsWhetherAmbiguousTwinsAreNeighbours) {
+  testing::Views views;
+  const FeatureSet cur = views.At(4.2, 2.0, 0.0);
+  const FeatureSet far = views.At(1.0, 1.0, 0.0);
+  const std::vector<NodeView> twins = {
+      {1, {0, 0, 0}, &cur}, {2, {0, 0, 0}, &cur}, {3, {1, 1, 0}, &far}};
+  const std::vector<EdgeView> joined = {{3, 1}, {2, 1}};  // either direction counts
+  const std::vector<EdgeView> apart = {{1, 3}, {3, 2}};   // both neighbours of 3, not each other
+  EXPECT_TRUE(LocalizeView(1, cur, twins, joined).best_two_adjacent);
+  EXPECT_FALSE(LocalizeView(2, cur, twins, apart).best_two_adjacent);
+  // An accepted answer is not ambiguous, whatever the edges.
+  const std::vector<NodeView> distinct = {{1, {0, 0, 0}, &cur}, {3, {1, 1, 0}, &far}};
+  const sm::LocalizationInput ok = LocalizeView(3, cur, distinct, std::vector<EdgeView>{{1, 3}});
+  ASSERT_TRUE(ok.accepted) << ok.ratio;
+  EXPECT_FALSE(ok.best_two_adjacent);
 }
 
 }  // namespace

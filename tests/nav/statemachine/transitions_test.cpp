@@ -263,6 +263,7 @@ TEST(TransitionsTest, MotorFaultFromEveryStateAndReset) {
     Harness h;
     r.go(h);
     const bool had_goal = h.s.has_goal;
+    const bool driving_leg = had_goal && h.s.phase != Phase::kPlanning;
     h.in.motor.fault = true;
     h.in.motor.fault_code = 0x7500;
     h.Step();
@@ -278,8 +279,11 @@ TEST(TransitionsTest, MotorFaultFromEveryStateAndReset) {
     EXPECT_EQ(h.s.mode, Mode::kFault);
     h.in.motor.fault = false;
     h.Send(CommandKind::kResetFault);
-    // An interrupted mission resumes by relocalizing first; otherwise back to READY.
-    EXPECT_EQ(h.s.mode, had_goal ? Mode::kLocalizing : Mode::kReady);
+    // An interrupted leg resumes on (still trusted) odometry, an interrupted plan relocalizes
+    // first (RecoveryTest has the cases); otherwise back to READY.
+    EXPECT_EQ(h.s.mode, driving_leg ? Mode::kNavigating
+                        : had_goal  ? Mode::kLocalizing
+                                    : Mode::kReady);
   }
 }
 
@@ -439,6 +443,7 @@ namespace {
 
 TEST(TransitionsTest, FaultResetResumesTheInterruptedGoal) {
   testing::Harness h;
+  h.p.odometry_trust_distance_m = 0;  // not on odometry (RecoveryTest): relocalize and replan
   h.ToGeneralPositioning();
   h.in.motor.fault = true;
   h.Step();
