@@ -65,12 +65,12 @@ TEST(SimFaults, BusOffStops) {
   EXPECT_LT(r.stop_s, 1.0);
 }
 
-// Known failure (README "The mission", faults table): after the fault reset the state machine
-// forgets the map pose and relocalizes; in the small world's doorway nodes 3 and 4 match about
-// equally (second/best 0.75-0.89 > 0.7), so localization is refused and the goal given up.
-TEST(SimFaults, DISABLED_BusOffRecovers) {
+// The fault comes in the small world's doorway, where nodes 3 and 4 match about equally
+// (second/best > 0.7, localization refused): the reset resumes the leg on odometry instead.
+TEST(SimFaults, BusOffRecovers) {
   const FaultReport& r = RunScenario(Fault::kBusOff);
   EXPECT_TRUE(r.reached) << r.note;
+  EXPECT_EQ(r.relocalizations, 0) << "resumed on odometry, no homing failure";
 }
 
 TEST(SimFaults, DaemonKilledWhileMovingDrivesStopOnTheirOwn) {
@@ -79,8 +79,9 @@ TEST(SimFaults, DaemonKilledWhileMovingDrivesStopOnTheirOwn) {
   EXPECT_LT(r.stop_s, 1.0);  // consumer heartbeat 300 ms + quick-stop ramp
 }
 
-// Known failure, as DISABLED_BusOffRecovers: the restarted daemon must localize in the doorway.
-TEST(SimFaults, DISABLED_DaemonKilledRestartRecovers) {
+// The restarted daemon knows nothing of its pose and localizes in the doorway: refused as
+// ambiguous between neighbours, it homes onto the best candidate and localizes again there.
+TEST(SimFaults, DaemonKilledRestartRecovers) {
   const FaultReport& r = RunScenario(Fault::kDaemonKill);
   EXPECT_TRUE(r.reached) << r.note;
 }
