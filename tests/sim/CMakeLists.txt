@@ -7,9 +7,9 @@
 # 4-6 (session 4); the timeout leaves 5x that.
 omninav_add_test(sim_faults_test LABELS sim TIMEOUT 900
   SOURCES faults_test.cpp LIBS omninav_roam)
-# DISABLED: sim_roam_test, two 4-target roams on the small world; one run had not finished after
-# 21 min wall (3 min CPU) on the loaded 2-core machine. Enable with
-#   set_tests_properties(sim_roam_test PROPERTIES DISABLED FALSE)
-omninav_add_test(sim_roam_test LABELS sim TIMEOUT 3000
+# sim_roam_test teaches small.json (6 nodes) and roams to 2 random targets, twice with the same
+# seed, and compares the runs (results, trajectory, phase log); a cheap second test checks that
+# another seed gives another teaching drive. The deterministic pair took 9 min 23 s wall /
+# 1 min 5 s user + 19 s sys CPU at load 14-17 (session 4).
+omninav_add_test(sim_roam_test LABELS sim TIMEOUT 1800
   SOURCES roam_test.cpp LIBS omninav_roam)
-set_tests_properties(sim_roam_test PROPERTIES DISABLED TRUE)

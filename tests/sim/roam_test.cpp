@@ -1,5 +1,7 @@
 // Teach-and-roam end to end on the small world: the route is taught, targets are reached within
-// 10 cm of the taught pose, nothing is hit, and the same seed gives the same run.
+// 10 cm of the taught pose, the robot hits nothing, and the same seed gives the same run (the
+// issue's determinism requirement: the whole trajectory and every phase change, not only the
+// summary). Two targets, so that two complete runs fit a CI budget.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -10,48 +12,99 @@
 namespace omninav::roam {
 namespace {
 
+constexpr uint64_t kSeed = 4;
+constexpr int kTargets = 2;
+
 std::string World() {
   const char* src = std::getenv("OMNINAV_SOURCE_DIR");
   return std::string(src ? src : ".") + "/etc/worlds/small.json";
 }
 
-std::vector<TargetResult> RunOnce(uint64_t seed, int targets, size_t* nodes) {
+struct RoamRun {
+  size_t nodes = 0;
+  std::vector<TargetResult> results;
+  std::vector<TrajPoint> trajectory;
+  std::vector<PhaseSample> phases;
+  int collisions = -1, people_contacts = -1, people_touches = -1;
+};
+
+RoamRun RunOnce(uint64_t seed, int targets, int max_nodes = -1) {
+  RoamRun run;
   RobotOptions ro;
   ro.seed = seed;
   auto robot = RoamRobot::Create(World(), ro);
   EXPECT_TRUE(robot.ok()) << robot.status().message();
-  if (!robot.ok()) return {};
+  if (!robot.ok()) return run;
   MissionOptions mo;
   mo.seed = seed;
   mo.targets = targets;
   mo.light_period_s = 30;
+  mo.max_nodes = max_nodes;
   auto m = RoamMission::Create(std::move(*robot), mo);
   EXPECT_TRUE(m.ok());
-  if (!m.ok()) return {};
-  EXPECT_TRUE((*m)->Teach().ok());
-  *nodes = (*m)->nodes().size();
+  if (!m.ok()) return run;
+  const Status taught = (*m)->Teach();
+  EXPECT_TRUE(taught.ok()) << taught.message();
+  run.nodes = (*m)->nodes().size();
   for (int i = 0; i < targets; ++i) (*m)->RunTarget();
-  EXPECT_EQ((*m)->robot().collisions(), 0);
-  EXPECT_EQ((*m)->robot().people_contacts(), 0);
-  return (*m)->results();
+  run.results = (*m)->results();
+  run.trajectory = (*m)->trajectory();
+  run.phases = (*m)->phases();
+  run.collisions = (*m)->robot().collisions();
+  run.people_contacts = (*m)->robot().people_contacts();
+  run.people_touches = (*m)->robot().people_touches();
+  return run;
 }
 
 TEST(SimRoam, ReachesTargetsAndIsDeterministic) {
-  size_t n1 = 0, n2 = 0;
-  const auto a = RunOnce(3, 4, &n1);
-  const auto b = RunOnce(3, 4, &n2);
-  EXPECT_EQ(n1, 6u);  // small.json: 6 route points, none revisited
-  EXPECT_EQ(n1, n2);
-  ASSERT_EQ(a.size(), b.size());
-  for (size_t i = 0; i < a.size(); ++i) {
-    EXPECT_TRUE(a[i].reached) << "target " << i << " node " << a[i].node << ": " << a[i].outcome
-                              << " " << a[i].error_cm << " cm";
-    EXPECT_EQ(a[i].node, b[i].node);
-    EXPECT_EQ(a[i].outcome, b[i].outcome);
-    EXPECT_DOUBLE_EQ(a[i].error_cm, b[i].error_cm);
-    EXPECT_DOUBLE_EQ(a[i].end_s, b[i].end_s);
+  const RoamRun a = RunOnce(kSeed, kTargets);
+  const RoamRun b = RunOnce(kSeed, kTargets);
+  EXPECT_EQ(a.nodes, 6u);  // small.json: 6 route points, none revisited
+  EXPECT_EQ(a.collisions, 0);
+  EXPECT_EQ(a.people_contacts, 0);  // contacts the robot caused (walkers bumping it are apart)
+  ASSERT_EQ(a.results.size(), static_cast<size_t>(kTargets));
+  for (const TargetResult& r : a.results) {
+    EXPECT_TRUE(r.reached) << "target " << r.index << " node " << r.node << ": " << r.outcome << " "
+                           << r.error_cm << " cm";
+  }
+  // Same seed, same run: bit-identical results, trajectory and phase log.
+  EXPECT_EQ(a.nodes, b.nodes);
+  EXPECT_EQ(a.collisions, b.collisions);
+  EXPECT_EQ(a.people_contacts, b.people_contacts);
+  EXPECT_EQ(a.people_touches, b.people_touches);
+  ASSERT_EQ(a.results.size(), b.results.size());
+  for (size_t i = 0; i < a.results.size(); ++i) {
+    EXPECT_EQ(a.results[i].node, b.results[i].node);
+    EXPECT_EQ(a.results[i].outcome, b.results[i].outcome);
+    EXPECT_EQ(a.results[i].light, b.results[i].light);
+    EXPECT_EQ(a.results[i].error_cm, b.results[i].error_cm);
+    EXPECT_EQ(a.results[i].heading_err_deg, b.results[i].heading_err_deg);
+    EXPECT_EQ(a.results[i].end_s, b.results[i].end_s);
+    EXPECT_EQ(a.results[i].relocalizations, b.results[i].relocalizations);
+  }
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (size_t i = 0; i < a.trajectory.size(); ++i) {
+    ASSERT_EQ(a.trajectory[i].x, b.trajectory[i].x) << "trajectory point " << i;
+    ASSERT_EQ(a.trajectory[i].y, b.trajectory[i].y) << "trajectory point " << i;
+  }
+  ASSERT_EQ(a.phases.size(), b.phases.size());
+  for (size_t i = 0; i < a.phases.size(); ++i) {
+    EXPECT_EQ(a.phases[i].phase, b.phases[i].phase) << "phase change " << i;
+    EXPECT_EQ(a.phases[i].t_s, b.phases[i].t_s) << "phase change " << i;
   }
 }
 
+// The seed reaches the wheel slip, encoder noise and people: a different seed gives a different
+// run, so the comparison above is not trivially true. Cheap: teaching of two route points only.
+TEST(SimRoam, OtherSeedGivesOtherRun) {
+  const RoamRun a = RunOnce(kSeed, 0, 2);
+  const RoamRun b = RunOnce(kSeed + 1, 0, 2);
+  ASSERT_FALSE(a.trajectory.empty());
+  ASSERT_FALSE(b.trajectory.empty());
+  bool differs = a.trajectory.size() != b.trajectory.size();
+  for (size_t i = 0; !differs && i < a.trajectory.size(); ++i)
+    differs = a.trajectory[i].x != b.trajectory[i].x || a.trajectory[i].y != b.trajectory[i].y;
+  EXPECT_TRUE(differs);
+}
 }  // namespace
 }  // namespace omninav::roam
