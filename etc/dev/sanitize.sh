@@ -42,15 +42,20 @@ stage() {  # stage NAME SANITIZER BUILD_DIR "BUILD_TARGETS" CTEST_ARGS...
   # shellcheck disable=SC2086 # targets is a word list ("" builds everything)
   nice -n 10 cmake --build "$dir" -j "$jobs" ${targets:+--target $targets}
   local t1=$SECONDS
-  echo "== $name: build $((t1 - t0)) s wall; CPU user/sys of finished children so far: $(cpu)"
+  echo "== $name: build $((t1 - t0)) s wall; CPU (user sys) of finished children so far: $(cpu)"
   echo "== $name: tests ($*)"
   (cd "$dir" && nice -n 10 ctest --output-on-failure --timeout 1800 -j "$jobs" "$@")
-  echo "== $name: build $((t1 - t0)) s, tests $((SECONDS - t1)) s wall; CPU so far: $(cpu)"
+  echo "== $name: build $((t1 - t0)) s, tests $((SECONDS - t1)) s wall; CPU (user sys) so far: $(cpu)"
 }
 
-# Cumulative user and system CPU of this script's finished children (the builds and tests), the
-# second line of bash's `times`.
-cpu() { times | tail -n 1; }
+# Cumulative user and system CPU seconds of this script's finished children (the builds and
+# tests), from the kernel (cutime, cstime of /proc/PID/stat): `times` inside $(...) would only
+# see the subshell's own children.
+cpu() {
+  local f
+  read -ra f </proc/$$/stat
+  echo "$((f[15] / $(getconf CLK_TCK))) $((f[16] / $(getconf CLK_TCK))) s"
+}
 
 supp=$top/etc/dev
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}
