@@ -128,6 +128,10 @@ int RunRoam(const std::vector<std::string>& argv) {
       "== wall time: vision %.1f s, stereo %.1f s, CAN lockstep %.1f s, state machine + "
       "effects %.1f s\n",
       m.wall_vision_s, m.wall_stereo_s, m.wall_can_s, m.wall_step_s);
+  std::printf(
+      "== CPU time: vision %.1f s, stereo %.1f s, CAN lockstep %.1f s, state machine + "
+      "effects %.1f s\n",
+      m.cpu_vision_s, m.cpu_stereo_s, m.cpu_can_s, m.cpu_step_s);
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double sim_s = m.robot().sim_seconds();
@@ -166,6 +170,10 @@ int RunRoam(const std::vector<std::string>& argv) {
   j["speed_vs_real_time"] = wall_s > 0 ? sim_s / wall_s : 0.0;
   j["cpu_seconds"] = cpu_s;
   j["speed_vs_cpu_time"] = cpu_s > 0 ? sim_s / cpu_s : 0.0;
+  j["cpu_split_seconds"] = {{"vision", m.cpu_vision_s},
+                            {"stereo", m.cpu_stereo_s},
+                            {"can", m.cpu_can_s},
+                            {"step", m.cpu_step_s}};
   nlohmann::json per = nlohmann::json::array();
   for (const auto& r : m.results())
     per.push_back({{"node", r.node},

@@ -6,8 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <limits>
+#include <optional>
 
 #include "daemon/services/localize.h"
 #include "daemon/services/node_storage.h"
@@ -30,6 +32,33 @@ uint64_t SplitMix(uint64_t& s) {
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
+
+// Adds the wall and CPU time of its scope to two counters. CPU is the whole process's
+// (CLOCK_PROCESS_CPUTIME_ID): the loop is single-threaded, but OpenCV runs parts of SIFT on its
+// worker threads inside the call, and on the shared machine wall time mostly measures the
+// other jobs.
+class PartTimer {
+ public:
+  PartTimer(double* wall_s, double* cpu_s)
+      : wall_s_(wall_s), cpu_s_(cpu_s), wall0_(std::chrono::steady_clock::now()), cpu0_(Cpu()) {}
+  ~PartTimer() {
+    *wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+    *cpu_s_ += Cpu() - cpu0_;
+  }
+  PartTimer(const PartTimer&) = delete;
+  PartTimer& operator=(const PartTimer&) = delete;
+
+ private:
+  static double Cpu() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+  double* wall_s_;
+  double* cpu_s_;
+  std::chrono::steady_clock::time_point wall0_;
+  double cpu0_;
+};
 
 using services::Observation;
 using services::Observe;
@@ -260,24 +289,18 @@ void RoamMission::HandleEffect(const sm::Effect& e) {
 void RoamMission::Cycle() {
   UpdateLight();
   const double t = robot_->sim_seconds();
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-  };
   if (t >= next_camera_s_) {
     next_camera_s_ = t + robot_->options().camera_period_s;
-    const auto t0 = Clock::now();
+    const PartTimer timer(&wall_vision_s, &cpu_vision_s);
     Vision();
-    wall_vision_s += since(t0);
   }
   // Stereo only while a navigation phase reads the grid (teleoperation does not).
   if (state_.obstacles_wanted && t >= next_stereo_s_) {
     next_stereo_s_ = t + robot_->options().stereo_period_s;
-    const auto t0 = Clock::now();
+    const PartTimer timer(&wall_stereo_s, &cpu_stereo_s);
     (void)robot_->CaptureStereo(out_.pan_target_rad);
-    wall_stereo_s += since(t0);
   }
-  const auto t_step = Clock::now();
+  std::optional<PartTimer> step_timer(std::in_place, &wall_step_s, &cpu_step_s);
   // Inputs from the "mailboxes".
   const motor::Odometry od = robot_->odometry();
   in_.odom.valid = od.valid;
@@ -309,13 +332,14 @@ void RoamMission::Cycle() {
     in_.localization = sm::LocalizationInput{};
   RecordPhase();
   robot_->Command(out_.wheels.v_mps, out_.wheels.w_radps);
-  wall_step_s += since(t_step);
-  const auto t_can = Clock::now();
-  for (int i = 0; i < kTicksPerCycle; ++i) {
-    robot_->Tick();
-    if (on_tick) on_tick(*this);
+  step_timer.reset();
+  {
+    const PartTimer timer(&wall_can_s, &cpu_can_s);
+    for (int i = 0; i < kTicksPerCycle; ++i) {
+      robot_->Tick();
+      if (on_tick) on_tick(*this);
+    }
   }
-  wall_can_s += since(t_can);
   while (contacts_logged_ < robot_->contacts().size()) {
     const RoamRobot::Contact& c = robot_->contacts()[contacts_logged_++];
     if (!log) continue;

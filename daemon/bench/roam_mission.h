@@ -105,8 +105,10 @@ class RoamMission {
   std::function<void(RoamMission&)> on_tick;
   std::function<void(const std::string&)> log;  // progress lines
   bool verbose = false;                         // also log every mode/phase change
-  // Wall time spent per part (profiling the lockstep loop): vision, stereo, CAN ticks, step.
+  // Wall and process CPU time spent per part (profiling the lockstep loop): vision, stereo, CAN
+  // ticks, step. On the shared machine the CPU split is the meaningful one.
   double wall_vision_s = 0, wall_stereo_s = 0, wall_can_s = 0, wall_step_s = 0;
+  double cpu_vision_s = 0, cpu_stereo_s = 0, cpu_can_s = 0, cpu_step_s = 0;
 
   RoamRobot& robot() { return *robot_; }
   const std::vector<TaughtNode>& nodes() const { return nodes_; }

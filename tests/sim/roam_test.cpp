@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <ctime>
 #include <string>
 
 #include "daemon/bench/roam_mission.h"
@@ -26,10 +27,19 @@ struct RoamRun {
   std::vector<TrajPoint> trajectory;
   std::vector<PhaseSample> phases;
   int collisions = -1, people_contacts = -1, people_touches = -1;
+  double cpu_split_s = 0, cpu_vision_s = 0, cpu_can_s = 0;  // RoamMission's CPU split
+  double process_cpu_s = 0;                                 // the whole RunOnce
 };
+
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 RoamRun RunOnce(uint64_t seed, int targets, int max_nodes = -1) {
   RoamRun run;
+  const double cpu0 = ProcessCpuSeconds();
   RobotOptions ro;
   ro.seed = seed;
   auto robot = RoamRobot::Create(World(), ro);
@@ -53,6 +63,11 @@ RoamRun RunOnce(uint64_t seed, int targets, int max_nodes = -1) {
   run.collisions = (*m)->robot().collisions();
   run.people_contacts = (*m)->robot().people_contacts();
   run.people_touches = (*m)->robot().people_touches();
+  const RoamMission& rm = **m;
+  run.cpu_vision_s = rm.cpu_vision_s;
+  run.cpu_can_s = rm.cpu_can_s;
+  run.cpu_split_s = rm.cpu_vision_s + rm.cpu_stereo_s + rm.cpu_can_s + rm.cpu_step_s;
+  run.process_cpu_s = ProcessCpuSeconds() - cpu0;
   return run;
 }
 
@@ -105,6 +120,11 @@ TEST(SimRoam, OtherSeedGivesOtherRun) {
   for (size_t i = 0; !differs && i < a.trajectory.size(); ++i)
     differs = a.trajectory[i].x != b.trajectory[i].x || a.trajectory[i].y != b.trajectory[i].y;
   EXPECT_TRUE(differs);
+  // The CPU split is measured: teaching renders the validation views and ticks the CAN bus, and
+  // the parts cannot add up to more than the process used.
+  EXPECT_GT(a.cpu_vision_s, 0);
+  EXPECT_GT(a.cpu_can_s, 0);
+  EXPECT_LE(a.cpu_split_s, a.process_cpu_s);
 }
 }  // namespace
 }  // namespace omninav::roam
