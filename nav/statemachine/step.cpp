@@ -152,6 +152,8 @@ class Stepper {
   void StartMapping(const Command& c);
   void AddNode();
   void StartLocalizing();
+  // StartLocalizing on a mission: the goal survives, so an accepted answer replans to it.
+  void RelocalizeKeepingGoal();
   void StartPlanning();
   // ResetFault: resumes the interrupted leg on the odometry map pose; false (nothing done) when
   // odometry is no longer trusted or the fault did not interrupt a motion phase.
@@ -376,6 +378,13 @@ void Stepper::StartPlanning() {
   Push(e);
 }
 
+void Stepper::RelocalizeKeepingGoal() {
+  const uint32_t goal = s().goal_node;
+  StartLocalizing();
+  s().has_goal = true;
+  s().goal_node = goal;
+}
+
 bool Stepper::ResumeLegOnOdometry(uint32_t goal) {
   const Phase ph = s().fault_phase;
   s().fault_phase = Phase::kNone;
@@ -454,11 +463,8 @@ void Stepper::HomingFailed(const Target& t) {
     return;
   }
   // Relocalize (the node we believed in may have moved or be occluded), then replan.
-  const uint32_t goal = s().goal_node;
   const bool trusted = !confirming && OdometryTrusted();
-  StartLocalizing();
-  s().has_goal = true;
-  s().goal_node = goal;
+  RelocalizeKeepingGoal();
   s().reason = Reason::kHomingFailed;
   s().current_node = kNoNode;
   // With trusted odometry the map pose is kept: if localization cannot tell the place either,
@@ -471,10 +477,7 @@ void Stepper::LegDone(const Target& t) {
   if (s().confirm_node != kNoNode) {
     // Homing converged on the ambiguous candidate. That is no proof of the place: localize
     // again here, and only an answer passing the ratio test sets the node and map pose.
-    const uint32_t goal = s().goal_node;
-    StartLocalizing();
-    s().has_goal = true;
-    s().goal_node = goal;
+    RelocalizeKeepingGoal();
     return;
   }
   // Homing put the robot on the node: absorb the odometry drift into the correction.
@@ -585,10 +588,7 @@ Twist Stepper::RunLocalizing() {
       } else if (s().has_goal && s().relocalize_attempts < p_.relocalize_max_attempts) {
         // On a mission: ask again (people may have been in the way of the panorama).
         ++s().relocalize_attempts;
-        const uint32_t goal = s().goal_node;
-        StartLocalizing();
-        s().has_goal = true;
-        s().goal_node = goal;
+        RelocalizeKeepingGoal();
         s().reason = Reason::kLocalizationFailed;
       } else {
         EnterMode(Mode::kReady, Reason::kLocalizationFailed);
