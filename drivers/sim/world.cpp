@@ -464,6 +464,8 @@ Result<World> ParseWorld(const std::string& json_text, const std::string& path) 
   } catch (const json::parse_error& e) {
     return Status::Invalid(file + ": JSON syntax error at byte " + std::to_string(e.byte) + ": " +
                            e.what());
+  } catch (const json::exception& e) {  // e.g. a number too large for a double (out_of_range 406)
+    return Status::Invalid(file + ": JSON value out of range: " + e.what());
   }
   try {
     return Parser(path).Parse(root);

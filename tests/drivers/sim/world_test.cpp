@@ -83,6 +83,9 @@ TEST(WorldTest, BadFilesNameFileAndPath) {
       {World(std::string(kSquare) + R"(, {"from": [1, 1], "to": [1, 1]})"),
        "office.json: walls[4]: zero-length wall"},
       {World(kSquare, R"(, "wall_height": "high")"), "office.json: wall_height: expected a number"},
+      // A number too large for a double (found by fuzz_world): an error, not an abort.
+      {World(kSquare, R"(, "wall_height": 17e0000000000000006323172129685518562)"),
+       "office.json: JSON value out of range"},
       {World(kSquare, R"(, "boxes": [{"center": [2, 2], "size": [1, -1], "height": 1}])"),
        "office.json: boxes[0].size: sizes must be positive"},
       {World(kSquare, R"(, "boxes": [{"center": [2, 2], "size": [1, 1], "height": 0}])"),
