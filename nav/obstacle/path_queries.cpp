@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace omninav::obstacle {
 namespace {
@@ -117,6 +118,27 @@ Twist ContourFollowCommand(const ObstacleSnapshot& grid, const Pose2& robot, int
   out.w_radps = std::clamp(s * p.gain_radps_per_m * err, -p.max_turn_radps, p.max_turn_radps);
   out.v_mps = p.speed_mps * std::max(0.3, slow);
   return out;
+}
+
+double NearestFreeTurnRate(const ObstacleSnapshot& grid, const Pose2& robot, double v_mps,
+                           double w_desired_radps, double w_lo_radps, double w_hi_radps,
+                           double half_width_m, double free_path_m) {
+  const double lo = std::min(w_lo_radps, w_hi_radps), hi = std::max(w_lo_radps, w_hi_radps);
+  const double w0 = std::clamp(w_desired_radps, lo, hi);
+  auto is_free = [&](double w) {
+    return DistanceAlongArc(grid, robot, v_mps, w, half_width_m, free_path_m) == kNoObstacle;
+  };
+  if (is_free(w0)) return w0;
+  constexpr double kStepRadps = 0.1;
+  constexpr double kSlack = 1e-9;  // so that a range of whole steps ends on its bound
+  for (double d = kStepRadps; w0 - d >= lo - kSlack || w0 + d <= hi + kSlack; d += kStepRadps) {
+    if (w0 + d <= hi + kSlack && is_free(w0 + d)) return w0 + d;
+    if (w0 - d >= lo - kSlack && is_free(w0 - d)) return w0 - d;
+  }
+  // The bounds themselves, when the range is not a whole number of steps from w0.
+  if (hi - w0 > kSlack && is_free(hi)) return hi;
+  if (w0 - lo > kSlack && is_free(lo)) return lo;
+  return std::numeric_limits<double>::quiet_NaN();
 }
 
 int ChooseAvoidanceSide(const ObstacleSnapshot& grid, const Pose2& robot, double target_bearing_rad,

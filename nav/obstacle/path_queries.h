@@ -57,6 +57,14 @@ struct ContourParams {
 Twist ContourFollowCommand(const ObstacleSnapshot& grid, const Pose2& robot, int side,
                            const ContourParams& params);
 
+// The turn rate in [w_lo_radps, w_hi_radps] (either order) nearest w_desired_radps whose arc at
+// v_mps keeps a corridor of half_width_m free for free_path_m, searched in 0.1 rad/s steps
+// outward from the desired rate (clamped into the range); NaN if no arc in the range is free.
+// At most ~2 * range / 0.1 arc checks: bounded and allocation-free (control thread).
+double NearestFreeTurnRate(const ObstacleSnapshot& grid, const Pose2& robot, double v_mps,
+                           double w_desired_radps, double w_lo_radps, double w_hi_radps,
+                           double half_width_m, double free_path_m);
+
 // Which side to keep the obstacle on when avoidance starts: the robot passes on the side whose
 // escape rays (straight, 30/60/90 degrees off the heading, corridor half_width_m, up to
 // lookahead_m) are clearer in total; on a tie it passes on the side of the target

@@ -43,6 +43,9 @@ Status Params::Validate() const {
   OMNI_REQUIRE(NonNegative(gp_switch_min_ratio) && gp_switch_min_ratio <= 1, "gp_switch_min_ratio");
   OMNI_REQUIRE(NonNegative(gp_match_switch_max_distance_m), "gp_match_switch_max_distance_m");
   OMNI_REQUIRE(Positive(gp_leg_timeout_s), "gp_leg_timeout_s");
+  OMNI_REQUIRE(Positive(gp_no_progress_timeout_s), "gp_no_progress_timeout_s");
+  OMNI_REQUIRE(Positive(gp_progress_m), "gp_progress_m");
+  OMNI_REQUIRE(NonNegative(gp_gap_steer_radps), "gp_gap_steer_radps");
   OMNI_REQUIRE(Positive(robot_radius_m), "robot_radius_m");
   OMNI_REQUIRE(NonNegative(corridor_margin_m), "corridor_margin_m");
   OMNI_REQUIRE(Positive(obstacle_lookahead_m), "obstacle_lookahead_m");

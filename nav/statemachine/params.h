@@ -39,6 +39,8 @@ struct Params {
   double gp_switch_min_ratio = 0.3;     //     with at least this matching ratio
   double gp_match_switch_max_distance_m = 1.5;  // and odometry says we are this close
   double gp_leg_timeout_s = 180.0;              // no arrival by then: homing failure path
+  double gp_no_progress_timeout_s = 45.0;       // ... nor without coming gp_progress_m nearer
+  double gp_progress_m = 0.2;
 
   // Obstacles (the local grid constrains the trajectory).
   double robot_radius_m = 0.25;
@@ -47,6 +49,7 @@ struct Params {
   double obstacle_stop_distance_m = 0.35;  // centre-to-obstacle along the path: v = 0
   double obstacle_slow_distance_m = 1.2;   // ... v scaled down linearly below this
   double avoid_trigger_distance_m = 0.75;  // obstacle this close along the path: avoidance
+  double gp_gap_steer_radps = 0.4;         // ... unless bending the arc by up to this frees it
   double contour_follow_timeout_s = 6.0;   // the paper's bounded contour following
   obstacle::ContourParams contour;
 

@@ -63,6 +63,12 @@ struct State {
   Route route;
   int leg_index = 0;  // -1: stabilizing on the route's start node
 
+  // The approach to the current target (GENERAL_POSITIONING and OBSTACLE_AVOIDANCE together;
+  // reset when another phase is entered).
+  double approach_elapsed_s = 0;
+  double approach_best_m = 1e300;  // nearest the robot has come to the target (map frame)
+  double approach_stalled_s = 0;   // time since it last came gp_progress_m nearer
+
   // Phase internals (reset on every phase change)
   double phase_elapsed_s = 0;
   int hold_cycles = 0;       // ALIGNMENT / final alignment: cycles within tolerance

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "nav/obstacle/path_queries.h"
 #include "nav/statemachine/motion_laws.h"
@@ -118,6 +119,16 @@ class Stepper {
       s().last_avoid_side = s().avoid_side;
       s().last_avoid_end = now_;
     }
+    // General positioning and the contour following it hands over to are one approach to the
+    // target: its watchdogs run on across the hand-overs (see PositioningStalled).
+    const bool same_approach =
+        (s().phase == Phase::kGeneralPositioning && ph == Phase::kObstacleAvoidance) ||
+        (s().phase == Phase::kObstacleAvoidance && ph == Phase::kGeneralPositioning);
+    if (!same_approach) {
+      s().approach_elapsed_s = 0;
+      s().approach_best_m = std::numeric_limits<double>::infinity();
+      s().approach_stalled_s = 0;
+    }
     s().phase = ph;
     s().phase_since = now_;
     s().phase_elapsed_s = 0;
@@ -160,7 +171,9 @@ class Stepper {
   bool ResumeLegOnOdometry(uint32_t goal);
   void ConfirmByHoming(const LocalizationInput& r);
   void AcceptRoute(const Route& r);
-  void HomingFailed(const Target& t);
+  // `approach_stalled`: general positioning / contour following made no progress (a corner, a
+  // blocked doorway), as opposed to homing not seeing its node.
+  void HomingFailed(const Target& t, bool approach_stalled = false);
   void LegDone(const Target& t);
 
   Twist RunMode();
@@ -172,6 +185,11 @@ class Stepper {
   Twist RunPoseStabilization(const Target& t);
   // GENERAL_POSITIONING's exits toward POSE_STABILIZATION; true if it switched.
   bool ArrivalSwitch(const Target& t, double distance_m);
+  // Watchdogs of the approach (general positioning + contour following); true if it failed.
+  bool PositioningStalled(const Target& t, double distance_m);
+  // Distance along the arc of `t` to the first obstacle in the corridor (kNoObstacle if none
+  // within the look-ahead); from inside the margin, in the body's own sweep.
+  double ClearDistance(Twist t) const;
   // Scales v by the grid's clearance along the (v, w) arc.
   Twist ConstrainByGrid(Twist t);
 
@@ -443,12 +461,15 @@ void Stepper::AcceptRoute(const Route& r) {
   EnterPhase(s().leg_index < 0 ? Phase::kPoseStabilization : Phase::kAlignment);
 }
 
-void Stepper::HomingFailed(const Target& t) {
+void Stepper::HomingFailed(const Target& t, bool approach_stalled) {
   const uint32_t node = t.node;
   Log(Event::kHomingFailed, Reason::kHomingFailed, node);
   // Homing onto an ambiguous candidate failed: nothing is known about the pose; localize again.
   const bool confirming = s().confirm_node != kNoNode;
-  if (t.pass_through && !confirming && OdometryTrusted()) {
+  // Not after a stalled approach: the next node lies beyond whatever stopped the robot reaching
+  // this one, so skipping to it would lead it into the same corner; relocalizing and replanning
+  // starts it again from a node it can see.
+  if (t.pass_through && !confirming && !approach_stalled && OdometryTrusted()) {
     // Homing at a node the route only passes was to re-anchor odometry; odometry is still good
     // enough to drive on to the next node, whose homing anchors it again. (Relocalizing here
     // would ask the camera that just failed to see this place.)
@@ -642,10 +663,21 @@ bool Stepper::ArrivalSwitch(const Target& t, double distance_m) {
   return false;
 }
 
-Twist Stepper::ConstrainByGrid(Twist t) {
-  if (t.v_mps <= 0) return t;
+double Stepper::ClearDistance(Twist t) const {
   const double d = obstacle::DistanceAlongArc(in_.obstacles, in_.odom.pose, t.v_mps, t.w_radps,
                                               p_.corridor_half_width_m(), p_.obstacle_lookahead_m);
+  if (d > 0) return d;
+  // Already closer than the margin to something beside the robot (in a doorway, along a wall):
+  // every forward arc's corridor starts blocked, whatever the turn rate, and the robot would
+  // stand there for good. The margin is for planning; from inside it only the body's own sweep
+  // must be free.
+  return obstacle::DistanceAlongArc(in_.obstacles, in_.odom.pose, t.v_mps, t.w_radps,
+                                    p_.robot_radius_m, p_.obstacle_lookahead_m);
+}
+
+Twist Stepper::ConstrainByGrid(Twist t) {
+  if (t.v_mps <= 0) return t;
+  const double d = ClearDistance(t);
   const double scale =
       obstacle::SpeedScaleForClearance(d, p_.obstacle_stop_distance_m, p_.obstacle_slow_distance_m);
   if (scale <= 0) s().hold = Reason::kObstacleBlocked;
@@ -663,10 +695,7 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
     return {};
   }
   s().phase_elapsed_s += dt_;
-  if (s().phase_elapsed_s > p_.gp_leg_timeout_s) {
-    HomingFailed(t);
-    return {};
-  }
+  if (PositioningStalled(t, dist)) return {};
   const double bearing = WrapAngle(std::atan2(dy, dx) - m.theta_rad);
   Twist cmd;
   cmd.w_radps =
@@ -675,11 +704,21 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
     cmd.v_mps = std::min(p_.max_speed_mps, p_.gp_distance_gain_per_s * dist) * std::cos(bearing);
   }
   if (cmd.v_mps > 0) {
-    const double ahead =
-        obstacle::DistanceAlongArc(in_.obstacles, in_.odom.pose, cmd.v_mps, cmd.w_radps,
-                                   p_.corridor_half_width_m(), p_.obstacle_lookahead_m);
+    const double ahead = ClearDistance(cmd);
     // Only an obstacle nearer than the target needs going round.
     if (ahead < p_.avoid_trigger_distance_m && ahead < dist) {
+      // A gap the robot fits through (a doorway aimed at off-centre because of odometry drift,
+      // a passage between furniture) needs no contour following, which would lead the robot
+      // along the wall away from the gap: bend the arc a little if that frees the corridor up
+      // to the trigger distance.
+      const double w = obstacle::NearestFreeTurnRate(
+          in_.obstacles, in_.odom.pose, cmd.v_mps, cmd.w_radps, cmd.w_radps - p_.gp_gap_steer_radps,
+          cmd.w_radps + p_.gp_gap_steer_radps, p_.corridor_half_width_m(),
+          std::min(dist, p_.avoid_trigger_distance_m));
+      if (!std::isnan(w)) {
+        cmd.w_radps = w;
+        return ConstrainByGrid(cmd);
+      }
       const bool recent = s().last_avoid_side != 0 &&
                           ToSeconds(now_ - s().last_avoid_end) < p_.contour_follow_timeout_s;
       const int side = recent ? s().last_avoid_side
@@ -694,6 +733,25 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
   return ConstrainByGrid(cmd);
 }
 
+bool Stepper::PositioningStalled(const Target& t, double distance_m) {
+  // Bounded in time, and bounded in progress: cycling between general positioning and contour
+  // following in a corner (each hand-over used to restart the leg's timer) ends in the homing
+  // failure path, which relocalizes and replans instead of standing there for good.
+  s().approach_elapsed_s += dt_;
+  if (distance_m < s().approach_best_m - p_.gp_progress_m) {
+    s().approach_best_m = distance_m;
+    s().approach_stalled_s = 0;
+  } else {
+    s().approach_stalled_s += dt_;
+  }
+  if (s().approach_elapsed_s > p_.gp_leg_timeout_s ||
+      s().approach_stalled_s > p_.gp_no_progress_timeout_s) {
+    HomingFailed(t, /*approach_stalled=*/true);
+    return true;
+  }
+  return false;
+}
+
 Twist Stepper::RunObstacleAvoidance(const Target& t) {
   const Pose2 m = Map();
   const double dist = std::hypot(t.pose.x_m - m.x_m, t.pose.y_m - m.y_m);
@@ -706,6 +764,7 @@ Twist Stepper::RunObstacleAvoidance(const Target& t) {
     return {};
   }
   s().avoid_elapsed_s += dt_;
+  if (PositioningStalled(t, dist)) return {};
   if (s().avoid_elapsed_s >= p_.contour_follow_timeout_s) {
     EnterPhase(Phase::kGeneralPositioning);  // heading to the target again
     return {};

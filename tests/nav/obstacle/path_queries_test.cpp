@@ -105,6 +105,27 @@ TEST(PathQueriesTest, ContourFollowingKeepsTheDistance) {
   EXPECT_LT(t.w_radps, 0);
 }
 
+TEST(PathQueriesTest, NearestFreeTurnRateBendsTheLeastThatFreesTheCorridor) {
+  constexpr double kHalfWidth = 0.30;  // robot radius + margin
+  // A wall piece ahead and to the left: straight is blocked, bending right frees it.
+  ObstacleSnapshot g = EmptyGrid();
+  for (double y = 0.22; y <= 0.6; y += 0.025) Mark(g, 0.6, y);
+  ASSERT_LT(DistanceAlongArc(g, Pose2{}, 0.3, 0.0, kHalfWidth, 0.75), 0.75);
+  const double w = NearestFreeTurnRate(g, Pose2{}, 0.3, 0.0, -0.4, 0.4, kHalfWidth, 0.75);
+  ASSERT_FALSE(std::isnan(w));
+  EXPECT_LT(w, 0);  // to the right, away from the wall piece
+  EXPECT_EQ(DistanceAlongArc(g, Pose2{}, 0.3, w, kHalfWidth, 0.75), kNoObstacle);
+  // The least bend: 0.1 rad/s less is still blocked.
+  EXPECT_LT(DistanceAlongArc(g, Pose2{}, 0.3, w + 0.1, kHalfWidth, 0.75), 0.75);
+  // Already free: the desired rate itself.
+  EXPECT_EQ(NearestFreeTurnRate(EmptyGrid(), Pose2{}, 0.3, 0.2, -0.4, 0.4, kHalfWidth, 0.75), 0.2);
+  // A wall across the whole way: nothing in range is free.
+  ObstacleSnapshot wall = EmptyGrid();
+  Wall(wall, 0.5, -1.5, 1.5);
+  EXPECT_TRUE(
+      std::isnan(NearestFreeTurnRate(wall, Pose2{}, 0.3, 0.0, -0.4, 0.4, kHalfWidth, 0.75)));
+}
+
 TEST(PathQueriesTest, AvoidanceSidePicksTheOpenSide) {
   // A wall ahead that extends far to the left: pass on the right, obstacle kept on the left.
   ObstacleSnapshot g = EmptyGrid();

@@ -155,6 +155,25 @@ TEST(PhasesTest, ContourFollowingIsBoundedInTime) {
   EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
 }
 
+// Cycling between general positioning and contour following without getting nearer the target
+// (a corner) is a homing failure after gp_no_progress_timeout_s, though each hand-over between
+// the two phases starts a new phase: the approach's watchdog runs on across them.
+TEST(PhasesTest, CyclingWithoutProgressIsAHomingFailure) {
+  Harness h;
+  h.ToObstacleAvoidance();  // the harness's robot does not move: no progress
+  const int n = static_cast<int>(h.p.gp_no_progress_timeout_s / Harness::kDt);
+  bool cycled = false;
+  for (int i = 0; i < n - 10; ++i) {
+    h.Step();
+    ASSERT_EQ(h.s.mode, Mode::kNavigating);
+    if (h.s.phase == Phase::kGeneralPositioning) cycled = true;
+  }
+  EXPECT_TRUE(cycled);  // it did go back to general positioning in between
+  h.Steps(20);
+  EXPECT_EQ(h.s.reason, Reason::kHomingFailed) << ModeName(h.s.mode) << "/" << PhaseName(h.s.phase);
+  EXPECT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
+}
+
 TEST(PhasesTest, AvoidanceTimerStopsWhileTheGridIsStale) {
   Harness h;
   h.ToObstacleAvoidance();
@@ -418,6 +437,29 @@ TEST(PhasesTest, PassThroughHomingFailureDrivesOnToTheNextNode) {
   EXPECT_EQ(h.s.phase, Phase::kAlignment);
   EXPECT_EQ(h.Last(EffectKind::kLocalize), nullptr);
   EXPECT_EQ(h.s.relocalize_attempts, 0);
+}
+
+// ... but an approach to it that stalls (cycling in a corner beside a doorway) relocalizes: the
+// next node lies beyond whatever stopped the robot, skipping to it would lead into the same corner.
+TEST(PhasesTest, StalledApproachToAPassThroughNodeRelocalizes) {
+  Harness h;
+  h.p.stabilize_at_start = false;
+  h.ToPlanning(3);
+  Route r = h.OneLegRoute(Pose2{2, 0, 0});
+  r.num_legs = 2;
+  r.legs[0].has_target_heading = false;
+  r.legs[1].to_node = 3;
+  r.legs[1].target = Pose2{2, 2, M_PI / 2};
+  h.SendRoute(r);
+  h.Steps(h.p.align_hold_cycles);
+  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  h.PutWallAhead(0.3);  // the harness's robot does not move: no progress
+  h.ClearEffects();
+  h.Steps(static_cast<int>(h.p.gp_no_progress_timeout_s / Harness::kDt) + 5);
+  ASSERT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
+  EXPECT_EQ(h.s.mode, Mode::kLocalizing);
+  EXPECT_NE(h.Last(EffectKind::kLocalize), nullptr);
+  EXPECT_EQ(h.s.relocalize_attempts, 1);
 }
 
 // Homing at the goal fails and localization cannot tell the place either: with trusted
