@@ -60,10 +60,14 @@ struct Params {
   double homing_max_speed_mps = 0.2;
   double homing_done_enter_error = 0.05;  // error below this: settled (wheels held) ...
   double homing_done_exit_error = 0.10;   // ... until it rises above this (hysteresis)
-  int homing_done_hold_cycles = 10;       // settled this many cycles: done
-  int homing_min_matches = 20;            // fewer positive matches count as "lost"
-  double homing_fail_timeout_s = 5.0;     // lost this long (or camera stale this long): failure
-  double homing_timeout_s = 60.0;         // not converged by then: failure
+  int homing_done_hold_cycles = 10;       // settled this many cycles: done ...
+  // ... and over this many camera frames: one frame's homing vector is held for several control
+  // cycles, and a single noisy frame under the threshold is no evidence of arrival (seen in the
+  // roam: settled on one frame 10.6 cm off the node, with per-frame noise of ~5 cm).
+  int homing_done_hold_frames = 3;
+  int homing_min_matches = 20;         // fewer positive matches count as "lost"
+  double homing_fail_timeout_s = 5.0;  // lost this long (or camera stale this long): failure
+  double homing_timeout_s = 60.0;      // not converged by then: failure
   // A node the route only passes through needs homing only to re-anchor odometry, not to
   // stop on it precisely: a looser convergence, and no final heading.
   double waypoint_done_enter_error = 0.06;

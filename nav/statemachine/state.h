@@ -74,6 +74,8 @@ struct State {
   int hold_cycles = 0;       // ALIGNMENT / final alignment: cycles within tolerance
   bool settled = false;      // POSE_STABILIZATION hysteresis latch
   int converged_cycles = 0;  // cycles settled
+  int converged_frames = 0;  // ... and camera frames (distinct visual stamps) in them
+  Timestamp last_homing_frame{0};
   bool final_align = false;  // POSE_STABILIZATION's final heading alignment
   double lost_s = 0;         // homing: too few matches or camera stale, accumulated
   int avoid_side = 0;        // OBSTACLE_AVOIDANCE: +1 obstacle kept on the left, -1 right

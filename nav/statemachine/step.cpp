@@ -135,6 +135,7 @@ class Stepper {
     s().hold_cycles = 0;
     s().settled = false;
     s().converged_cycles = 0;
+    s().converged_frames = 0;
     s().final_align = false;
     s().lost_s = 0;
     s().avoid_elapsed_s = 0;
@@ -807,14 +808,19 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   const double err = v.homing_error;
   const double enter = t.pass_through ? p_.waypoint_done_enter_error : p_.homing_done_enter_error;
   const double exit = t.pass_through ? p_.waypoint_done_exit_error : p_.homing_done_exit_error;
+  const bool new_frame = v.stamp != s().last_homing_frame;
+  s().last_homing_frame = v.stamp;
   if (err <= enter) {
     s().settled = true;
   } else if (err > exit) {
     s().settled = false;
     s().converged_cycles = 0;
+    s().converged_frames = 0;
   }
   if (s().settled) {
-    if (++s().converged_cycles >= p_.homing_done_hold_cycles) {
+    if (new_frame) ++s().converged_frames;
+    if (++s().converged_cycles >= p_.homing_done_hold_cycles &&
+        s().converged_frames >= p_.homing_done_hold_frames) {
       if (t.has_heading) {
         s().final_align = true;
         s().hold_cycles = 0;

@@ -254,6 +254,28 @@ TEST(PhasesTest, HomingHysteresis) {
   }
 }
 
+// One camera frame under the threshold, held for many control cycles, does not end homing: the
+// hold counts frames too. Three frames do.
+TEST(PhasesTest, HomingDoneNeedsSeveralCameraFrames) {
+  Harness h;
+  h.ToPoseStabilization();
+  h.freeze_visual = true;  // the vision thread's last frame, stamp unchanged
+  auto new_frame = [&h] { h.in.visual.stamp = h.now + FromSeconds(Harness::kDt); };
+  auto done = [&h] { return h.s.final_align || h.s.reason == Reason::kGoalReached; };
+  new_frame();
+  h.SeeNode(2, 80, 0.5 * h.p.homing_done_enter_error, 0.1, 0.0);
+  h.Steps(2 * h.p.homing_done_hold_cycles);  // 0.4 s: still fresh (camera_timeout_s)
+  EXPECT_TRUE(h.s.settled);
+  EXPECT_FALSE(done());
+  EXPECT_EQ(h.s.phase, Phase::kPoseStabilization);
+  for (int f = 1; f < h.p.homing_done_hold_frames; ++f) {  // new frames, each also under it
+    EXPECT_FALSE(done());
+    new_frame();
+    h.Steps(h.p.homing_done_hold_cycles);
+  }
+  EXPECT_TRUE(done());
+}
+
 TEST(PhasesTest, FinalHeadingAlignmentThenGoalReached) {
   Harness h;
   h.ToPoseStabilization();
