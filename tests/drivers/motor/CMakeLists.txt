@@ -6,7 +6,7 @@ omninav_target_defaults(omninav_cia402_trace)
 
 omninav_add_test(test_motor LABELS unit
   SOURCES master_test.cpp bad_frames_test.cpp odometry_test.cpp canopen_frames_test.cpp
-    pan_head_test.cpp
+    pan_head_test.cpp bus_trace_check_test.cpp
   LIBS omninav_motor omninav_sim_drive omninav_cia402_trace)
 
 # On vcan0 with omninav-simdrive processes and candump (label hil_guest: inside the HIL VM).
