@@ -199,13 +199,18 @@ void EnsureVcan0() {
   }
 }
 
-// Waits (bounded) until every status file exists: a simdrive writes it after its first loop.
-bool WaitForStatusFiles(const std::vector<std::string>& files) {
+// Waits (bounded) until every simdrive has sent its power-on boot-up (its status file counts
+// boots). Only then may the master's socket be opened: a simdrive writes its first status at
+// its first loop, 20 ms before that boot-up, and a boot-up that reaches the master after
+// start() but before its first step() is acted on at once (CANopen: the node is pre-operational
+// with its defaults), so that node is configured without the NMT reset the trace check demands.
+// Waiting for the files alone let the pan head (started last) hit that window now and then.
+bool WaitForBootedDrives(const std::vector<std::string>& files) {
   MonotonicClock clock;
   const Timestamp end = clock.now() + seconds(10);
   auto all = [&] {
     for (const auto& f : files)
-      if (::access(f.c_str(), R_OK) != 0) return false;
+      if (!(StatusNumber(f, "boots") >= 1)) return false;  // NaN while the file is missing
     return true;
   };
   while (!all() && clock.now() < end) clock.sleep_until(clock.now() + milliseconds(10));
@@ -249,7 +254,7 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   Child d2({simdrive, "--bus", kIface, "--node", "2", "--status-file", st2, "--report-ms", "20"});
   ASSERT_TRUE(d1.ok() && d2.ok());
   MonotonicClock clock;
-  ASSERT_TRUE(WaitForStatusFiles({st1, st2})) << "a simdrive did not start";
+  ASSERT_TRUE(WaitForBootedDrives({st1, st2})) << "a simdrive did not boot";
 
   auto bus = OpenMasterBus();
   ASSERT_TRUE(bus);
@@ -420,7 +425,7 @@ TEST(MotorHil, PanHeadInProfilePositionModeOnVcan0) {
   Child d3({simdrive, "--bus", kIface, "--node", "3", "--mode", "position", "--status-file", st[2],
             "--report-ms", "20"});
   ASSERT_TRUE(d1.ok() && d2.ok() && d3.ok());
-  ASSERT_TRUE(WaitForStatusFiles({st[0], st[1], st[2]})) << "a simdrive did not start";
+  ASSERT_TRUE(WaitForBootedDrives({st[0], st[1], st[2]})) << "a simdrive did not boot";
 
   const DiffDriveOptions options = HilMaster::HeadTestOptions();
   const PanHeadOptions& h = options.head;
