@@ -5,7 +5,10 @@
 // pre-operational (device type is CiA 402, mode 3, ramps 0x6083/0x6084/0x6085, producer heartbeat
 // 0x1017, consumer heartbeat 0x1016 on the master, explicit RPDO1/TPDO1/TPDO2 mappings with
 // transmission type 1) -> NMT start -> the enable ladder, one hop per cycle, each hop confirmed by
-// the statusword: (fault -> 0x0080) -> 0x0006 -> 0x0007 -> 0x000F. From the first step the master
+// the statusword: (fault -> 0x0080) -> 0x0006 -> 0x0007 -> 0x000F. A boot-up that comes before
+// the reset was sent (the drive powered up with the master, between start() and the first step)
+// starts the configuration at once: the node is pre-operational on its defaults, so it gets no
+// reset, and a trace of that bring-up shows none. From the first step the master
 // sends SYNC every cycle and its heartbeat every master_heartbeat; after each SYNC each
 // operational drive gets RPDO1 (controlword, target velocity) and answers with TPDO1 (statusword,
 // mode display) and TPDO2 (position, velocity latched at that SYNC), which feed the odometry.
@@ -181,7 +184,8 @@ class DiffDriveMaster {
   // and start() refuses invalid options.
   DiffDriveMaster(can::CanBus& bus, const DiffDriveOptions& options);
 
-  // Arms the bring-up; the first step() sends the NMT resets. Fails on invalid options.
+  // Arms the bring-up; the first step() sends the NMT resets (to the nodes whose boot-up has not
+  // been seen since start()). Fails on invalid options.
   Status start();
   // Wheel velocities in rad/s, forward positive for both wheels, from the control thread's newest
   // command; `now` is the command's time (the deadman measures from it). Clamped to
