@@ -82,18 +82,36 @@ class Child {
 // candump binds its socket some time after the spawn, and in the emulated VM that can be after
 // the master's first NMT resets, which the trace checks then miss. So a marker frame (an id no
 // CANopen node here uses) is sent until it shows up in the log; candump -L flushes every line.
-bool WaitForCandump(const std::string& log) {
-  for (int attempt = 0; attempt < 200; ++attempt) {
-    Child send({"cansend", kIface, "7F0#CA"});
+bool WaitForMarker(const std::string& log, const std::string& marker, int attempts = 200) {
+  for (int attempt = 0; attempt < attempts; ++attempt) {
+    Child send({"cansend", kIface, marker});
     if (!send.ok()) return false;
     send.wait();
     std::this_thread::sleep_for(milliseconds(50));
     std::ifstream in(log);
     std::stringstream ss;
     ss << in.rdbuf();
-    if (ss.str().find("7F0#CA") != std::string::npos) return true;
+    if (ss.str().find(marker) != std::string::npos) return true;
   }
   return false;
+}
+bool WaitForCandump(const std::string& log) {
+  return WaitForMarker(log, "7F0#CA");
+}
+
+// candump can lag the bus by seconds in the VM (one write per frame, the emulated CPUs busy), and
+// SIGTERM makes it exit at once, dropping what is still in its socket: the end of the run (the
+// heartbeat-loss EMCY) went missing from the log. So an end marker is sent and candump is
+// stopped only once the marker is in the log, i.e. every frame before it has been written. It
+// records into a local file (tmpfs in the VM, not the slow 9p export); the log is copied to
+// `keep` (the build folder) for inspection afterwards.
+bool StopCandump(Child& candump, const std::string& log, const std::string& keep) {
+  const bool caught_up = WaitForMarker(log, "7F0#EE", 600);  // up to ~30 s
+  candump.stop();
+  std::ifstream in(log, std::ios::binary);
+  std::ofstream out(keep, std::ios::binary | std::ios::trunc);
+  out << in.rdbuf();
+  return caught_up;
 }
 
 // A number from the simdrive's one-line JSON status file.
@@ -236,10 +254,12 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   ASSERT_NO_FATAL_FAILURE(EnsureVcan0());
   const std::string dir = BuildDir() + "/hil";
   ::mkdir(dir.c_str(), 0755);
-  const std::string log = dir + "/candump.log";
-  // Status files on a local tmpfs: writing them over the VM's 9p export would stall the drives.
+  const std::string keep = dir + "/candump.log";
+  // Status files and the candump log on a local tmpfs: writing them over the VM's 9p export would
+  // stall the drives and make candump lag.
   char tmpl[] = "/tmp/omninav-motor-hil-XXXXXX";
   ASSERT_NE(::mkdtemp(tmpl), nullptr);
+  const std::string log = std::string(tmpl) + "/candump.log";
   const std::string st1 = std::string(tmpl) + "/simdrive-1.json";
   const std::string st2 = std::string(tmpl) + "/simdrive-2.json";
   ::unlink(st1.c_str());
@@ -368,13 +388,13 @@ TEST(MotorHil, TwoSimulatedDrivesOnVcan0) {
   }
   d1.stop();
   d2.stop();
-  candump.stop();
+  ASSERT_TRUE(StopCandump(candump, log, keep)) << "candump did not catch up with the bus";
 
   // The recorded bus: the whole sequence, with SYNC at 10 ms, and the consumer's reaction time.
   size_t bad_lines = 0;
   const std::vector<can::CanFrameEvent> trace = ReadCandump(log, &bad_lines);
   EXPECT_EQ(bad_lines, 0u);
-  ASSERT_GT(trace.size(), 1000u) << "candump recorded too little: " << log;
+  ASSERT_GT(trace.size(), 1000u) << "candump recorded too little: " << keep;
   TraceExpectations want;
   want.sync_period = HilMaster::TestOptions().cycle;
   want.sync_period_tolerance = 0.5;
@@ -408,9 +428,10 @@ TEST(MotorHil, PanHeadInProfilePositionModeOnVcan0) {
   ASSERT_NO_FATAL_FAILURE(EnsureVcan0());
   const std::string dir = BuildDir() + "/hil";
   ::mkdir(dir.c_str(), 0755);
-  const std::string log = dir + "/candump-head.log";
+  const std::string keep = dir + "/candump-head.log";
   char tmpl[] = "/tmp/omninav-head-hil-XXXXXX";
   ASSERT_NE(::mkdtemp(tmpl), nullptr);
+  const std::string log = std::string(tmpl) + "/candump.log";
   const std::string st[3] = {std::string(tmpl) + "/simdrive-1.json",
                              std::string(tmpl) + "/simdrive-2.json",
                              std::string(tmpl) + "/simdrive-3.json"};
@@ -496,12 +517,12 @@ TEST(MotorHil, PanHeadInProfilePositionModeOnVcan0) {
   d1.stop();
   d2.stop();
   d3.stop();
-  candump.stop();
+  ASSERT_TRUE(StopCandump(candump, log, keep)) << "candump did not catch up with the bus";
 
   size_t bad_lines = 0;
   const std::vector<can::CanFrameEvent> trace = ReadCandump(log, &bad_lines);
   EXPECT_EQ(bad_lines, 0u);
-  ASSERT_GT(trace.size(), 500u) << "candump recorded too little: " << log;
+  ASSERT_GT(trace.size(), 500u) << "candump recorded too little: " << keep;
   TraceExpectations want;
   want.sync_period = options.cycle;
   want.sync_period_tolerance = 0.5;
