@@ -1,6 +1,6 @@
 // `omninav-bench localize --world FILE[,FILE...] [--nodes N] [--queries Q] [--light NAME]
 //  [--query-light NAME] [--db PATH] [--max-features F] [--shortlist K] [--prefilter P] [--seed S]
-//  [--json FILE]`
+//  [--json FILE] [--trace FILE] [--verbose]`
 //
 // Localization against a map of N nodes rendered in the simulated worlds.
 //
@@ -23,7 +23,8 @@
 // rendered at node positions (uniformly chosen nodes) with a new random heading (the robot arrives
 // facing anywhere), the people at a different time, new sensor noise, lighting --query-light. top1:
 // the best-ranked candidate is the node the query was rendered at; wrong_accepted: accepted, but
-// another node.
+// another node. --trace writes one JSON line per query (truth, ranked candidates with positives,
+// feature counts and distances) for analysis; --verbose prints the misses.
 #include <time.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -37,6 +38,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
@@ -152,14 +154,15 @@ int Fail(const std::string& msg) {
 int RunLocalize(const std::vector<std::string>& argv) {
   auto args = Args::Parse(argv,
                           {"world", "nodes", "queries", "light", "query-light", "db",
-                           "max-features", "shortlist", "prefilter", "seed", "json"},
+                           "max-features", "shortlist", "prefilter", "seed", "json", "trace"},
                           {"verbose"});
   if (!args) return Fail(args.status().message());
   if (!args->has("world")) {
     std::fprintf(stderr,
                  "usage: omninav-bench localize --world FILE[,FILE...] [--nodes N] [--queries Q] "
                  "[--light NAME] [--query-light NAME] [--db PATH] [--max-features F] "
-                 "[--shortlist K] [--prefilter P] [--seed S] [--json FILE]\n");
+                 "[--shortlist K] [--prefilter P] [--seed S] [--json FILE] [--trace FILE] "
+                 "[--verbose]\n");
     return 2;
   }
   auto nodes_n = args->integer("nodes", 10000);
@@ -304,19 +307,28 @@ int RunLocalize(const std::vector<std::string>& argv) {
       db_path.c_str(), summaries->size(), static_cast<long long>(store->opened_info().size_bytes),
       open_ms, inspect_open_ms, load_ms, quick_check_ms);
 
-  // (2) Queries.
+  // (2) Queries. Their own generator: the same queries whether the map was built now or cached
+  // (the build draws from `rng`), so runs before and after a change are comparable.
+  std::mt19937 query_rng(static_cast<uint32_t>(*seed) * 2654435761u + 1u);
+  std::ofstream trace;
+  if (args->has("trace")) {
+    trace.open(args->str("trace"));
+    if (!trace) return Fail("cannot write " + args->str("trace"));
+  }
   std::uniform_int_distribution<size_t> pick(0, places.size() - 1);
   std::uniform_real_distribution<double> heading(-M_PI, M_PI), t_people(600, 1200);
+  std::unordered_map<int64_t, size_t> at;  // node id -> index in *summaries
+  for (size_t i = 0; i < summaries->size(); ++i) at[(*summaries)[i].id] = i;
   std::vector<double> ms, cpu, match_ms, fetch_ms;
   int top1 = 0, accepted = 0, wrong_accepted = 0, in_shortlist = 0;
   double features_sum = 0;
   for (long q = 0; q < *queries_n; ++q) {
-    const size_t k = pick(rng);
+    const size_t k = pick(query_rng);
     Place p = places[k];
-    p.pose.heading_rad = heading(rng);
+    p.pose.heading_rad = heading(query_rng);
     FeatureSet fs;
     cv::Mat pano;
-    if (Status s = views.Make(p, query_light, t_people(rng),
+    if (Status s = views.Make(p, query_light, t_people(query_rng),
                               77777ull * static_cast<uint64_t>(q) + 5, fs, pano);
         !s.ok())
       return Fail(s.message());
@@ -331,19 +343,48 @@ int RunLocalize(const std::vector<std::string>& argv) {
     match_ms.push_back(r->match_ms);
     fetch_ms.push_back(r->fetch_ms);
     if (!r->candidates.empty() && r->candidates[0].node == truth) ++top1;
+    const storage::NodeSummary& truth_node = (*summaries)[k];
+    auto node_of = [&](int64_t id) -> const storage::NodeSummary& {
+      return (*summaries)[at.at(id)];
+    };
+    auto metres = [&](const storage::NodeSummary& n) {
+      return std::hypot(n.pose.x_m - p.pose.x_m, n.pose.y_m - p.pose.y_m);
+    };
     if (args->has("verbose") && (r->candidates.empty() || r->candidates[0].node != truth)) {
-      std::printf("  miss: query at node %lld (%zu features): %s\n", static_cast<long long>(truth),
-                  fs.size(), r->reason.c_str());
+      std::printf("  miss: query at node %lld (%zu features; the node has %lld): %s\n",
+                  static_cast<long long>(truth), fs.size(),
+                  static_cast<long long>(truth_node.feature_count), r->reason.c_str());
       for (const auto& c : r->candidates) {
-        const auto& n =
-            *std::find_if(summaries->begin(), summaries->end(),
-                          [&](const storage::NodeSummary& x) { return x.id == c.node; });
+        const storage::NodeSummary& n = node_of(c.node);
         std::printf("    node %lld%s: r %.3f, %d positives of %lld, bow %.3f, %.2f m away\n",
                     static_cast<long long>(c.node), c.node == truth ? " (truth)" : "", c.ratio,
                     c.positive_matches, static_cast<long long>(n.feature_count),
-                    static_cast<double>(c.bow_score),
-                    std::hypot(n.pose.x_m - p.pose.x_m, n.pose.y_m - p.pose.y_m));
+                    static_cast<double>(c.bow_score), metres(n));
       }
+    }
+    if (trace.is_open()) {
+      nlohmann::json cands = nlohmann::json::array();
+      for (const auto& c : r->candidates) {
+        const storage::NodeSummary& n = node_of(c.node);
+        cands.push_back({{"node", c.node},
+                         {"ratio", c.ratio},
+                         {"positives", c.positive_matches},
+                         {"node_features", n.feature_count},
+                         {"bow", c.bow_score},
+                         {"metres", metres(n)}});
+      }
+      trace << nlohmann::json{{"query", q},
+                              {"truth", truth},
+                              {"truth_features", truth_node.feature_count},
+                              {"features", fs.size()},
+                              {"accepted", r->accepted},
+                              {"node", r->node},
+                              {"second_over_best", r->second_over_best},
+                              {"second_over_best_bound", r->second_over_best_bound},
+                              {"reason", r->reason},
+                              {"candidates", cands}}
+                   .dump()
+            << "\n";
     }
     for (const auto& c : r->candidates)
       if (c.node == truth) ++in_shortlist;
@@ -351,12 +392,9 @@ int RunLocalize(const std::vector<std::string>& argv) {
       ++accepted;
       if (r->node != truth) {
         ++wrong_accepted;
-        double off_m = -1;
-        for (const auto& n : *summaries)
-          if (n.id == r->node) off_m = std::hypot(n.pose.x_m - p.pose.x_m, n.pose.y_m - p.pose.y_m);
         std::printf("  WRONG: query at node %lld accepted node %lld, %.2f m away (%s)\n",
-                    static_cast<long long>(truth), static_cast<long long>(r->node), off_m,
-                    r->reason.c_str());
+                    static_cast<long long>(truth), static_cast<long long>(r->node),
+                    metres(node_of(r->node)), r->reason.c_str());
       }
     }
   }

@@ -1,6 +1,7 @@
 # nav/localization: visual vocabulary (hierarchical k-means), tf-idf inverted file, the paper's
 # acceptance rule over an exactly matched shortlist; map_index ties it to the SQLite store.
 add_library(omninav_localization
+  acceptance.cpp
   bow_index.cpp
   localizer.cpp
   map_index.cpp

@@ -3,18 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 
 namespace omninav::localization {
 
 namespace {
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-std::string Num(double v, int decimals) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
 }
 // Matches whose landmark kept its elevation (a rotation leaves elevations unchanged; a
 // translation changes those of nearby landmarks).
@@ -213,28 +207,21 @@ Result<LocalizationResult> Localizer::Localize(const FeatureSet& current) {
     c.node = s.node;
     c.bow_score = s.score;
     c.positive_matches = static_cast<int>(positives);
+    c.node_features = static_cast<int>(reference.size());
     c.ratio = MatchingRatio(positives, reference.size());
     c.rotation_rad = rej.rotation_rad;
     r.candidates.push_back(c);
   }
   std::stable_sort(r.candidates.begin(), r.candidates.end(),
                    [](const Candidate& a, const Candidate& b) { return a.ratio > b.ratio; });
-  const Candidate& best = r.candidates[0];
-  const double r_second = r.candidates.size() > 1 ? r.candidates[1].ratio : 0.0;
-  r.second_over_best = best.ratio > 0 ? r_second / best.ratio : 0.0;
-  if (best.positive_matches < options_.min_positive_matches) {
-    r.reason = "too few positive matches at the best node (" +
-               std::to_string(best.positive_matches) + " < " +
-               std::to_string(options_.min_positive_matches) + ")";
-  } else if (r.second_over_best > options_.accept_ratio) {
-    r.reason = "ambiguous: r_second / r_best = " + Num(r.second_over_best, 3) + " > " +
-               Num(options_.accept_ratio, 2);
-  } else {
+  const Acceptance a = Decide(r.candidates, options_.acceptance);
+  r.second_over_best = a.second_over_best;
+  r.second_over_best_bound = a.second_over_best_bound;
+  r.reason = a.reason;
+  if (a.accepted) {
     r.accepted = true;
-    r.node = best.node;
-    r.rotation_rad = best.rotation_rad;
-    r.reason = "accepted: r_second / r_best = " + Num(r.second_over_best, 3) +
-               " <= " + Num(options_.accept_ratio, 2);
+    r.node = r.candidates[0].node;
+    r.rotation_rad = r.candidates[0].rotation_rad;
   }
   return r;
 }

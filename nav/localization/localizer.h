@@ -12,8 +12,9 @@
 //    neighbour, Lowe ratio, cross-check), verify the matches as views from the same place (below)
 //    and compute the matching ratio r = positive matches / the node's feature count (vision's
 //    MatchingRatio).
-// 4. Rank by r. Accept the best node only if r_second / r_best <= accept_ratio (0.7, the paper)
-//    and it has at least min_positive_matches positive matches; otherwise report the ranked
+// 4. Rank by r. Accept the best node by the paper's rule r_second / r_best <= 0.7, judged on the
+//    ratios' confidence bounds, for a node with enough features and positive matches
+//    (acceptance.h says why the point ratios accepted wrong nodes); otherwise report the ranked
 //    candidates and why. With a single shortlisted node r_second is 0.
 //
 // Place verification. The question is "is the robot at this node?". A view taken at a node differs
@@ -44,6 +45,7 @@
 #include <vector>
 
 #include "drivers/base/status.h"
+#include "nav/localization/acceptance.h"
 #include "nav/localization/bow_index.h"
 #include "nav/localization/vocabulary.h"
 #include "nav/vision/angles.h"
@@ -61,8 +63,7 @@ struct LocalizerOptions {
   size_t prefilter_size = 64;  // tf-idf candidates re-ranked by word-level verification
   size_t shortlist_size = 8;   // of those, matched exactly
   size_t keypoint_cache_nodes = 20000;
-  double accept_ratio = 0.7;      // r_second / r_best must not exceed this (paper)
-  int min_positive_matches = 12;  // below this the best node is not trusted either
+  AcceptanceOptions acceptance;  // the paper's rule and its floors
   size_t feature_cache_nodes = 128;
   MatchOptions match;
   // Same-place verification (see above): the bearing window around the consensus rotation, the
@@ -73,19 +74,12 @@ struct LocalizerOptions {
   double max_elevation_residual_rad = RadFromDeg(1.0);
 };
 
-struct Candidate {
-  int64_t node = 0;
-  double ratio = 0;  // matching ratio r
-  int positive_matches = 0;
-  float bow_score = 0;
-  double rotation_rad = 0;  // current heading minus the node's heading (from the inliers)
-};
-
 struct LocalizationResult {
   bool accepted = false;
   int64_t node = 0;  // the accepted node (0 when not accepted)
   double rotation_rad = 0;
   double second_over_best = 0;        // r_second / r_best (0 when r_best is 0)
+  double second_over_best_bound = 0;  // the same on the ratios' bounds: what was judged
   std::vector<Candidate> candidates;  // ranked by ratio, best first
   std::string reason;
   // Where the time went, ms.

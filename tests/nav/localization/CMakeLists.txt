@@ -1,3 +1,3 @@
 omninav_add_test(test_localization LABELS unit
-  SOURCES localizer_test.cpp
+  SOURCES acceptance_test.cpp localizer_test.cpp
   LIBS omninav_localization)

@@ -67,6 +67,35 @@ FeatureSet SeenAgain(const FeatureSet& p, uint32_t seed, float turn_rad) {
   return q;
 }
 
+// A node that shares `shared` of the view `q`'s own features (same bearings after a turn of
+// `turn_rad`, same elevations and scales: the same landmarks seen from about the same place, each
+// descriptor perturbed) and has `own` features of its own.
+FeatureSet SharesWith(const FeatureSet& q, int shared, int own, uint32_t seed, float turn_rad,
+                      const cv::Mat& pool) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.f, 4.f);
+  FeatureSet fs = Place(seed, own, pool);
+  std::vector<cv::Mat> rows = {fs.descriptors};
+  // Features i % 4 == 0 of a Place come from the shared pool (other nodes hold them too); take
+  // the place's own ones.
+  for (int n = 0, i = 1; n < shared; ++n, i += (i % 4 == 3) ? 2 : 1) {
+    Feature f = q.features[static_cast<size_t>(i)];
+    f.bearing_rad = static_cast<float>(WrapPi(static_cast<double>(f.bearing_rad + turn_rad)));
+    fs.features.push_back(f);
+    cv::Mat r = q.descriptors.row(i).clone();
+    for (int k = 0; k < 128; ++k) r.at<float>(k) = std::max(0.f, r.at<float>(k) + noise(rng));
+    rows.push_back(r);
+  }
+  cv::vconcat(rows, fs.descriptors);
+  return fs;
+}
+
+void ExpectFirstTwo(const LocalizationResult& r, int64_t first, int64_t second) {
+  ASSERT_GE(r.candidates.size(), 2u);
+  EXPECT_EQ(r.candidates[0].node, first);
+  EXPECT_EQ(r.candidates[1].node, second);
+}
+
 class LocalizerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -102,6 +131,12 @@ class LocalizerTest : public ::testing::Test {
         o, keypoints);
     for (auto& [id, p] : places_) loc.AddNode(id, p);
     return loc;
+  }
+  // These tests are about the decision: every node is matched exactly (no shortlist effects).
+  static LocalizerOptions MatchEveryNode() {
+    LocalizerOptions o;
+    o.shortlist_size = 1000;
+    return o;
   }
   cv::Mat pool_;
   std::map<uint32_t, FeatureSet> places_;
@@ -170,6 +205,81 @@ TEST_F(LocalizerTest, WordVerificationFindsThePlaceAmongLookAlikes) {
   EXPECT_TRUE(r->accepted) << r->reason;
   EXPECT_EQ(r->node, 40);
   EXPECT_NEAR(r->rotation_rad, -0.8, 0.05);
+}
+
+// Session 3's wrong accept, in small: the node the robot stands at has no features (its view was
+// dark), so it cannot be matched; two nodes nearby each re-find a few of the current features
+// (14 and 9: far landmarks that survive the parallax). The point ratios pass the paper's rule
+// (0.64 <= 0.7) on counts that differ by chance; the rule on the ratios' bounds must not.
+TEST_F(LocalizerTest, AFeaturelessTrueNodeIsNotReplacedByANeighbourOnSmallCounts) {
+  const FeatureSet query = Place(6100, 150, pool_);
+  places_[61] = FeatureSet{};  // the true node: a dark view, no features
+  places_[61].descriptors.create(0, 128, CV_32F);
+  places_[62] = SharesWith(query, 14, 136, 6200, 0.5f, pool_);
+  places_[63] = SharesWith(query, 9, 141, 6300, 0.5f, pool_);
+  Localizer loc = Make(MatchEveryNode());
+  auto r = loc.Localize(query);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ExpectFirstTwo(*r, 62, 63);
+  // The situation the old rule accepted: enough positives, point ratios within 0.7.
+  EXPECT_GE(r->candidates[0].positive_matches, 12);
+  EXPECT_LE(r->second_over_best, 0.7);
+  EXPECT_FALSE(r->accepted) << r->reason;
+  EXPECT_EQ(r->node, 0);
+  EXPECT_NE(r->reason.find("ambiguous"), std::string::npos) << r->reason;
+  EXPECT_GT(r->second_over_best_bound, 0.7);
+}
+
+// The night case: the true node is matched but weakly (9 positives), a neighbour by chance a
+// little better (14). Neither ranking is trustworthy on such counts: candidates, not a guess.
+TEST_F(LocalizerTest, AWeaklySeenTrueNodeIsNotOutvotedByChance) {
+  const FeatureSet query = Place(6400, 150, pool_);
+  places_[64] = SharesWith(query, 9, 141, 6410, -1.2f, pool_);   // the true node
+  places_[65] = SharesWith(query, 14, 136, 6510, -1.2f, pool_);  // a neighbour
+  Localizer loc = Make(MatchEveryNode());
+  auto r = loc.Localize(query);
+  ASSERT_TRUE(r.ok());
+  ExpectFirstTwo(*r, 65, 64);
+  EXPECT_LE(r->second_over_best, 0.7);
+  EXPECT_FALSE(r->accepted) << r->reason;
+}
+
+// A node too poor to be matched (20 features) re-finds 14 of the current ones: r = 0.7, far above
+// the true node's 45 / 150 = 0.3, and even its lower bound passes the rule. It is a ratio of tiny
+// numbers; it must not be accepted, and neither may the true node behind it (that would be a
+// guess over an unjudgeable candidate).
+TEST_F(LocalizerTest, ANodeWithTooFewFeaturesIsNeverAccepted) {
+  const FeatureSet query = Place(6600, 150, pool_);
+  places_[66] = SharesWith(query, 45, 105, 6610, 2.0f, pool_);  // the true node
+  FeatureSet poor = SharesWith(query, 64, 6, 6710, 2.0f, pool_);
+  // Keep 14 of the shared features (from the end: not the true node's 45) and the 6 own ones.
+  std::vector<int> keep;
+  for (int i = 0; i < 6; ++i) keep.push_back(i);
+  for (int i = 70 - 14; i < 70; ++i) keep.push_back(i);
+  FeatureSet small;
+  small.panorama_width_px = poor.panorama_width_px;
+  small.panorama_height_px = poor.panorama_height_px;
+  std::vector<cv::Mat> rows;
+  for (int i : keep) {
+    small.features.push_back(poor.features[static_cast<size_t>(i)]);
+    rows.push_back(poor.descriptors.row(i));
+  }
+  cv::vconcat(rows, small.descriptors);
+  places_[67] = small;
+  Localizer loc = Make(MatchEveryNode());
+  auto r = loc.Localize(query);
+  ASSERT_TRUE(r.ok());
+  ExpectFirstTwo(*r, 67, 66);
+  EXPECT_EQ(r->candidates[0].node_features, 20);
+  EXPECT_GE(r->candidates[0].positive_matches, 12);
+  EXPECT_FALSE(r->accepted) << r->reason;
+  EXPECT_NE(r->reason.find("too few features"), std::string::npos) << r->reason;
+  // Without the poor node the true one is accepted.
+  loc.RemoveNode(67);
+  auto r2 = loc.Localize(query);
+  ASSERT_TRUE(r2.ok());
+  EXPECT_TRUE(r2->accepted) << r2->reason;
+  EXPECT_EQ(r2->node, 66);
 }
 
 TEST_F(LocalizerTest, AnUnknownPlaceIsNotAccepted) {
