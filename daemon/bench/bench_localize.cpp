@@ -50,6 +50,7 @@
 #include "drivers/sim/world.h"
 #include "nav/localization/map_index.h"
 #include "nav/vision/feature_extractor.h"
+#include "nav/vision/outlier_rejection.h"
 #include "nav/vision/panorama.h"
 #include "storage/keypoint_reader.h"
 #include "storage/map_store.h"
@@ -146,16 +147,43 @@ class ViewMaker {
   cv::Mat raw_;
 };
 
+// --residuals: how precisely a true match repeats between a view and the view taken at the
+// same place (the precision the same-place windows can rely on), against the node nearest to it.
+// Matches are verified with a wide window (5 deg, scale 2^0.5); per match |bearing - consensus
+// rotation| and |elevation change|, in degrees.
+struct Residuals {
+  std::vector<double> bearing_deg, elevation_deg;
+  void Add(const FeatureSet& cur, const FeatureSet& ref) {
+    auto m = MatchFeatures(cur, ref);
+    if (!m) return;
+    const RejectionResult rej = RejectOutliers(
+        cur, ref, *m,
+        {.max_bearing_residual_rad = RadFromDeg(5.0), .max_abs_log2_scale_ratio = 0.5});
+    for (const FeatureMatch& x : rej.inliers) {
+      const Feature& a = cur.features[static_cast<size_t>(x.current)];
+      const Feature& b = ref.features[static_cast<size_t>(x.reference)];
+      bearing_deg.push_back(
+          std::abs(WrapPi(static_cast<double>(a.bearing_rad) - static_cast<double>(b.bearing_rad) +
+                          rej.rotation_rad)) *
+          180 / M_PI);
+      elevation_deg.push_back(
+          std::abs(static_cast<double>(a.elevation_rad) - static_cast<double>(b.elevation_rad)) *
+          180 / M_PI);
+    }
+  }
+};
+
 int Fail(const std::string& msg) {
   std::fprintf(stderr, "localize: %s\n", msg.c_str());
   return 1;
 }
 
 int RunLocalize(const std::vector<std::string>& argv) {
-  auto args = Args::Parse(argv,
-                          {"world", "nodes", "queries", "light", "query-light", "db",
-                           "max-features", "shortlist", "prefilter", "seed", "json", "trace"},
-                          {"verbose"});
+  auto args = Args::Parse(
+      argv,
+      {"world", "nodes", "queries", "light", "query-light", "db", "max-features", "shortlist",
+       "prefilter", "seed", "json", "trace", "bearing-window-deg", "elevation-window-deg"},
+      {"verbose", "residuals"});
   if (!args) return Fail(args.status().message());
   if (!args->has("world")) {
     std::fprintf(stderr,
@@ -284,6 +312,11 @@ int RunLocalize(const std::vector<std::string>& argv) {
   localization::LocalizerOptions lo;
   lo.shortlist_size = static_cast<size_t>(*shortlist);
   lo.prefilter_size = static_cast<size_t>(*prefilter);
+  // Same-place verification windows (localizer.h), for studying their effect.
+  if (args->has("bearing-window-deg"))
+    lo.rejection.max_bearing_residual_rad = RadFromDeg(std::stod(args->str("bearing-window-deg")));
+  if (args->has("elevation-window-deg"))
+    lo.max_elevation_residual_rad = RadFromDeg(std::stod(args->str("elevation-window-deg")));
   auto keypoints = storage::KeypointReader::Create(*store);
   if (!keypoints) return Fail(keypoints.status().message());
   localization::KeypointProvider keypoint_provider = nullptr;
@@ -320,6 +353,8 @@ int RunLocalize(const std::vector<std::string>& argv) {
   std::unordered_map<int64_t, size_t> at;  // node id -> index in *summaries
   for (size_t i = 0; i < summaries->size(); ++i) at[(*summaries)[i].id] = i;
   std::vector<double> ms, cpu, match_ms, fetch_ms;
+  Residuals at_node, at_neighbour;
+  std::vector<double> neighbour_m;
   int top1 = 0, accepted = 0, wrong_accepted = 0, in_shortlist = 0;
   double features_sum = 0;
   for (long q = 0; q < *queries_n; ++q) {
@@ -386,6 +421,20 @@ int RunLocalize(const std::vector<std::string>& argv) {
                    .dump()
             << "\n";
     }
+    if (args->has("residuals")) {
+      size_t nearest = k;
+      double nearest_m = 1e9;
+      for (size_t i = 0; i < places.size(); ++i) {
+        const double d =
+            std::hypot(places[i].pose.x_m - p.pose.x_m, places[i].pose.y_m - p.pose.y_m);
+        if (i != k && places[i].world == p.world && d < nearest_m) nearest_m = d, nearest = i;
+      }
+      auto own = store->GetFeatures(truth);
+      auto next = store->GetFeatures((*summaries)[nearest].id);
+      if (own) at_node.Add(fs, *own);
+      if (next) at_neighbour.Add(fs, *next);
+      neighbour_m.push_back(nearest_m);
+    }
     for (const auto& c : r->candidates)
       if (c.node == truth) ++in_shortlist;
     if (r->accepted) {
@@ -411,6 +460,16 @@ int RunLocalize(const std::vector<std::string>& argv) {
       Pct(fetch_ms, 0.5));
   std::printf("  top1 %.1f%%, true node in shortlist %.1f%%, accepted %.1f%%, wrong accepted %d\n",
               100.0 * top1 / nq, 100.0 * in_shortlist / nq, 100.0 * accepted / nq, wrong_accepted);
+  if (args->has("residuals")) {
+    for (auto [name, res] : {std::pair{"true node", &at_node}, {"nearest node", &at_neighbour}})
+      std::printf(
+          "  residuals at the %s (%zu matches within 5 deg): bearing p50 %.2f p90 %.2f p95 %.2f "
+          "deg, elevation p50 %.2f p90 %.2f p95 %.2f deg\n",
+          name, res->bearing_deg.size(), Pct(res->bearing_deg, 0.5), Pct(res->bearing_deg, 0.9),
+          Pct(res->bearing_deg, 0.95), Pct(res->elevation_deg, 0.5), Pct(res->elevation_deg, 0.9),
+          Pct(res->elevation_deg, 0.95));
+    std::printf("  nearest node p50 %.2f m away\n", Pct(neighbour_m, 0.5));
+  }
   if (args->has("json")) {
     nlohmann::json j = {{"nodes", summaries->size()},
                         {"queries", *queries_n},

@@ -19,16 +19,23 @@
 //
 // Place verification. The question is "is the robot at this node?". A view taken at a node differs
 // from the node's own view only by a rotation: every true match keeps its elevation and shifts its
-// bearing by one common angle, to within the keypoint precision (a pixel or two; the default
-// 720 x 180 panorama has 0.5 deg per column, 0.3 deg per row) and keeps its SIFT scale. From a
+// bearing by one common angle, to within the keypoint precision and keeps its SIFT scale. From a
 // neighbouring node 0.2-0.4 m away, landmarks 1-4 m off move by several degrees of parallax, in
 // bearing and in elevation. Homing's rejection window (45 deg, meant for views metres apart) lets
 // every neighbour keep almost all its matches, and then the ratio ranks neighbours with fewer
 // features first: that was why only 2 in 3 queries ranked the true node first. So the windows
-// here are tight (2 deg bearing residual around the consensus rotation, 1 deg elevation change,
-// scale within 2^0.5): the node the robot stands at keeps its matches, its neighbours keep only
-// their far landmarks, and wrong places almost none. A robot between nodes still ranks the
-// nearest first (least parallax); widen the windows for sparse maps.
+// here are as tight as the keypoints repeat (0.5 deg bearing residual around the consensus
+// rotation, 0.3 deg elevation change, scale within 2^0.5): the node the robot stands at keeps its
+// matches, its neighbours keep only their far landmarks, and wrong places almost none. The
+// windows are the measured precision: `omninav-bench localize --residuals` gives, for the matches
+// between a query and the view stored at the same place (SIFT at detection_scale 0.5 on the
+// 720 x 180 panorama, day and night queries, small and hall worlds), p95 0.36-0.50 deg in bearing
+// and 0.29-0.33 deg in elevation, against p50 0.5-0.7 / 0.5-0.8 deg and p90 3-3.7 / 1.7-2.4 deg
+// at the nearest node 0.24-0.52 m away. Session 3's 2 deg / 1 deg kept 4-6 times more of the
+// neighbours' parallax than the true node needs, so 0.2 m neighbours often outranked it.
+// A robot between nodes still ranks the nearest first (least parallax) but with fewer positives;
+// a camera with coarser keypoints (a real lens, another resolution) needs its own measurement,
+// and sparse maps wider windows.
 //
 // The index only decides which nodes are matched exactly; the decision itself is the paper's.
 // Stored features are fetched through a FeatureProvider (typically MapStore::GetFeatures on the
@@ -68,10 +75,10 @@ struct LocalizerOptions {
   MatchOptions match;
   // Same-place verification (see above): the bearing window around the consensus rotation, the
   // scale window, and the elevation window.
-  RejectionOptions rejection = {.max_bearing_residual_rad = RadFromDeg(2.0),
+  RejectionOptions rejection = {.max_bearing_residual_rad = RadFromDeg(0.5),
                                 .max_abs_log2_scale_ratio = 0.5,
                                 .min_inliers = 3};
-  double max_elevation_residual_rad = RadFromDeg(1.0);
+  double max_elevation_residual_rad = RadFromDeg(0.3);
 };
 
 struct LocalizationResult {
