@@ -1,6 +1,6 @@
 // `omninav-bench localize --world FILE[,FILE...] [--nodes N] [--queries Q] [--light NAME]
 //  [--query-light NAME] [--db PATH] [--max-features F] [--shortlist K] [--prefilter P] [--seed S]
-//  [--json FILE]`
+//  [--json FILE] [--trace FILE] [--verbose]`
 //
 // Localization against a map of N nodes rendered in the simulated worlds.
 //
@@ -23,7 +23,8 @@
 // rendered at node positions (uniformly chosen nodes) with a new random heading (the robot arrives
 // facing anywhere), the people at a different time, new sensor noise, lighting --query-light. top1:
 // the best-ranked candidate is the node the query was rendered at; wrong_accepted: accepted, but
-// another node.
+// another node. --trace writes one JSON line per query (truth, ranked candidates with positives,
+// feature counts and distances) for analysis; --verbose prints the misses.
 #include <time.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -37,6 +38,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
@@ -48,6 +50,7 @@
 #include "drivers/sim/world.h"
 #include "nav/localization/map_index.h"
 #include "nav/vision/feature_extractor.h"
+#include "nav/vision/outlier_rejection.h"
 #include "nav/vision/panorama.h"
 #include "storage/keypoint_reader.h"
 #include "storage/map_store.h"
@@ -144,22 +147,50 @@ class ViewMaker {
   cv::Mat raw_;
 };
 
+// --residuals: how precisely a true match repeats between a view and the view taken at the
+// same place (the precision the same-place windows can rely on), against the node nearest to it.
+// Matches are verified with a wide window (5 deg, scale 2^0.5); per match |bearing - consensus
+// rotation| and |elevation change|, in degrees.
+struct Residuals {
+  std::vector<double> bearing_deg, elevation_deg;
+  void Add(const FeatureSet& cur, const FeatureSet& ref) {
+    auto m = MatchFeatures(cur, ref);
+    if (!m) return;
+    const RejectionResult rej = RejectOutliers(
+        cur, ref, *m,
+        {.max_bearing_residual_rad = RadFromDeg(5.0), .max_abs_log2_scale_ratio = 0.5});
+    for (const FeatureMatch& x : rej.inliers) {
+      const Feature& a = cur.features[static_cast<size_t>(x.current)];
+      const Feature& b = ref.features[static_cast<size_t>(x.reference)];
+      bearing_deg.push_back(
+          std::abs(WrapPi(static_cast<double>(a.bearing_rad) - static_cast<double>(b.bearing_rad) +
+                          rej.rotation_rad)) *
+          180 / M_PI);
+      elevation_deg.push_back(
+          std::abs(static_cast<double>(a.elevation_rad) - static_cast<double>(b.elevation_rad)) *
+          180 / M_PI);
+    }
+  }
+};
+
 int Fail(const std::string& msg) {
   std::fprintf(stderr, "localize: %s\n", msg.c_str());
   return 1;
 }
 
 int RunLocalize(const std::vector<std::string>& argv) {
-  auto args = Args::Parse(argv,
-                          {"world", "nodes", "queries", "light", "query-light", "db",
-                           "max-features", "shortlist", "prefilter", "seed", "json"},
-                          {"verbose"});
+  auto args = Args::Parse(
+      argv,
+      {"world", "nodes", "queries", "light", "query-light", "db", "max-features", "shortlist",
+       "prefilter", "seed", "json", "trace", "bearing-window-deg", "elevation-window-deg"},
+      {"verbose", "residuals"});
   if (!args) return Fail(args.status().message());
   if (!args->has("world")) {
     std::fprintf(stderr,
                  "usage: omninav-bench localize --world FILE[,FILE...] [--nodes N] [--queries Q] "
                  "[--light NAME] [--query-light NAME] [--db PATH] [--max-features F] "
-                 "[--shortlist K] [--prefilter P] [--seed S] [--json FILE]\n");
+                 "[--shortlist K] [--prefilter P] [--seed S] [--json FILE] [--trace FILE] "
+                 "[--verbose]\n");
     return 2;
   }
   auto nodes_n = args->integer("nodes", 10000);
@@ -281,6 +312,11 @@ int RunLocalize(const std::vector<std::string>& argv) {
   localization::LocalizerOptions lo;
   lo.shortlist_size = static_cast<size_t>(*shortlist);
   lo.prefilter_size = static_cast<size_t>(*prefilter);
+  // Same-place verification windows (localizer.h), for studying their effect.
+  if (args->has("bearing-window-deg"))
+    lo.rejection.max_bearing_residual_rad = RadFromDeg(std::stod(args->str("bearing-window-deg")));
+  if (args->has("elevation-window-deg"))
+    lo.max_elevation_residual_rad = RadFromDeg(std::stod(args->str("elevation-window-deg")));
   auto keypoints = storage::KeypointReader::Create(*store);
   if (!keypoints) return Fail(keypoints.status().message());
   localization::KeypointProvider keypoint_provider = nullptr;
@@ -304,19 +340,30 @@ int RunLocalize(const std::vector<std::string>& argv) {
       db_path.c_str(), summaries->size(), static_cast<long long>(store->opened_info().size_bytes),
       open_ms, inspect_open_ms, load_ms, quick_check_ms);
 
-  // (2) Queries.
+  // (2) Queries. Their own generator: the same queries whether the map was built now or cached
+  // (the build draws from `rng`), so runs before and after a change are comparable.
+  std::mt19937 query_rng(static_cast<uint32_t>(*seed) * 2654435761u + 1u);
+  std::ofstream trace;
+  if (args->has("trace")) {
+    trace.open(args->str("trace"));
+    if (!trace) return Fail("cannot write " + args->str("trace"));
+  }
   std::uniform_int_distribution<size_t> pick(0, places.size() - 1);
   std::uniform_real_distribution<double> heading(-M_PI, M_PI), t_people(600, 1200);
+  std::unordered_map<int64_t, size_t> at;  // node id -> index in *summaries
+  for (size_t i = 0; i < summaries->size(); ++i) at[(*summaries)[i].id] = i;
   std::vector<double> ms, cpu, match_ms, fetch_ms;
+  Residuals at_node, at_neighbour;
+  std::vector<double> neighbour_m;
   int top1 = 0, accepted = 0, wrong_accepted = 0, in_shortlist = 0;
   double features_sum = 0;
   for (long q = 0; q < *queries_n; ++q) {
-    const size_t k = pick(rng);
+    const size_t k = pick(query_rng);
     Place p = places[k];
-    p.pose.heading_rad = heading(rng);
+    p.pose.heading_rad = heading(query_rng);
     FeatureSet fs;
     cv::Mat pano;
-    if (Status s = views.Make(p, query_light, t_people(rng),
+    if (Status s = views.Make(p, query_light, t_people(query_rng),
                               77777ull * static_cast<uint64_t>(q) + 5, fs, pano);
         !s.ok())
       return Fail(s.message());
@@ -331,19 +378,62 @@ int RunLocalize(const std::vector<std::string>& argv) {
     match_ms.push_back(r->match_ms);
     fetch_ms.push_back(r->fetch_ms);
     if (!r->candidates.empty() && r->candidates[0].node == truth) ++top1;
+    const storage::NodeSummary& truth_node = (*summaries)[k];
+    auto node_of = [&](int64_t id) -> const storage::NodeSummary& {
+      return (*summaries)[at.at(id)];
+    };
+    auto metres = [&](const storage::NodeSummary& n) {
+      return std::hypot(n.pose.x_m - p.pose.x_m, n.pose.y_m - p.pose.y_m);
+    };
     if (args->has("verbose") && (r->candidates.empty() || r->candidates[0].node != truth)) {
-      std::printf("  miss: query at node %lld (%zu features): %s\n", static_cast<long long>(truth),
-                  fs.size(), r->reason.c_str());
+      std::printf("  miss: query at node %lld (%zu features; the node has %lld): %s\n",
+                  static_cast<long long>(truth), fs.size(),
+                  static_cast<long long>(truth_node.feature_count), r->reason.c_str());
       for (const auto& c : r->candidates) {
-        const auto& n =
-            *std::find_if(summaries->begin(), summaries->end(),
-                          [&](const storage::NodeSummary& x) { return x.id == c.node; });
+        const storage::NodeSummary& n = node_of(c.node);
         std::printf("    node %lld%s: r %.3f, %d positives of %lld, bow %.3f, %.2f m away\n",
                     static_cast<long long>(c.node), c.node == truth ? " (truth)" : "", c.ratio,
                     c.positive_matches, static_cast<long long>(n.feature_count),
-                    static_cast<double>(c.bow_score),
-                    std::hypot(n.pose.x_m - p.pose.x_m, n.pose.y_m - p.pose.y_m));
+                    static_cast<double>(c.bow_score), metres(n));
       }
+    }
+    if (trace.is_open()) {
+      nlohmann::json cands = nlohmann::json::array();
+      for (const auto& c : r->candidates) {
+        const storage::NodeSummary& n = node_of(c.node);
+        cands.push_back({{"node", c.node},
+                         {"ratio", c.ratio},
+                         {"positives", c.positive_matches},
+                         {"node_features", n.feature_count},
+                         {"bow", c.bow_score},
+                         {"metres", metres(n)}});
+      }
+      trace << nlohmann::json{{"query", q},
+                              {"truth", truth},
+                              {"truth_features", truth_node.feature_count},
+                              {"features", fs.size()},
+                              {"accepted", r->accepted},
+                              {"node", r->node},
+                              {"second_over_best", r->second_over_best},
+                              {"second_over_best_bound", r->second_over_best_bound},
+                              {"reason", r->reason},
+                              {"candidates", cands}}
+                   .dump()
+            << "\n";
+    }
+    if (args->has("residuals")) {
+      size_t nearest = k;
+      double nearest_m = 1e9;
+      for (size_t i = 0; i < places.size(); ++i) {
+        const double d =
+            std::hypot(places[i].pose.x_m - p.pose.x_m, places[i].pose.y_m - p.pose.y_m);
+        if (i != k && places[i].world == p.world && d < nearest_m) nearest_m = d, nearest = i;
+      }
+      auto own = store->GetFeatures(truth);
+      auto next = store->GetFeatures((*summaries)[nearest].id);
+      if (own) at_node.Add(fs, *own);
+      if (next) at_neighbour.Add(fs, *next);
+      neighbour_m.push_back(nearest_m);
     }
     for (const auto& c : r->candidates)
       if (c.node == truth) ++in_shortlist;
@@ -351,12 +441,9 @@ int RunLocalize(const std::vector<std::string>& argv) {
       ++accepted;
       if (r->node != truth) {
         ++wrong_accepted;
-        double off_m = -1;
-        for (const auto& n : *summaries)
-          if (n.id == r->node) off_m = std::hypot(n.pose.x_m - p.pose.x_m, n.pose.y_m - p.pose.y_m);
         std::printf("  WRONG: query at node %lld accepted node %lld, %.2f m away (%s)\n",
-                    static_cast<long long>(truth), static_cast<long long>(r->node), off_m,
-                    r->reason.c_str());
+                    static_cast<long long>(truth), static_cast<long long>(r->node),
+                    metres(node_of(r->node)), r->reason.c_str());
       }
     }
   }
@@ -373,6 +460,16 @@ int RunLocalize(const std::vector<std::string>& argv) {
       Pct(fetch_ms, 0.5));
   std::printf("  top1 %.1f%%, true node in shortlist %.1f%%, accepted %.1f%%, wrong accepted %d\n",
               100.0 * top1 / nq, 100.0 * in_shortlist / nq, 100.0 * accepted / nq, wrong_accepted);
+  if (args->has("residuals")) {
+    for (auto [name, res] : {std::pair{"true node", &at_node}, {"nearest node", &at_neighbour}})
+      std::printf(
+          "  residuals at the %s (%zu matches within 5 deg): bearing p50 %.2f p90 %.2f p95 %.2f "
+          "deg, elevation p50 %.2f p90 %.2f p95 %.2f deg\n",
+          name, res->bearing_deg.size(), Pct(res->bearing_deg, 0.5), Pct(res->bearing_deg, 0.9),
+          Pct(res->bearing_deg, 0.95), Pct(res->elevation_deg, 0.5), Pct(res->elevation_deg, 0.9),
+          Pct(res->elevation_deg, 0.95));
+    std::printf("  nearest node p50 %.2f m away\n", Pct(neighbour_m, 0.5));
+  }
   if (args->has("json")) {
     nlohmann::json j = {{"nodes", summaries->size()},
                         {"queries", *queries_n},

@@ -12,22 +12,30 @@
 //    neighbour, Lowe ratio, cross-check), verify the matches as views from the same place (below)
 //    and compute the matching ratio r = positive matches / the node's feature count (vision's
 //    MatchingRatio).
-// 4. Rank by r. Accept the best node only if r_second / r_best <= accept_ratio (0.7, the paper)
-//    and it has at least min_positive_matches positive matches; otherwise report the ranked
+// 4. Rank by r. Accept the best node by the paper's rule r_second / r_best <= 0.7, judged on the
+//    ratios' confidence bounds, for a node with enough features and positive matches
+//    (acceptance.h says why the point ratios accepted wrong nodes); otherwise report the ranked
 //    candidates and why. With a single shortlisted node r_second is 0.
 //
 // Place verification. The question is "is the robot at this node?". A view taken at a node differs
 // from the node's own view only by a rotation: every true match keeps its elevation and shifts its
-// bearing by one common angle, to within the keypoint precision (a pixel or two; the default
-// 720 x 180 panorama has 0.5 deg per column, 0.3 deg per row) and keeps its SIFT scale. From a
+// bearing by one common angle, to within the keypoint precision and keeps its SIFT scale. From a
 // neighbouring node 0.2-0.4 m away, landmarks 1-4 m off move by several degrees of parallax, in
 // bearing and in elevation. Homing's rejection window (45 deg, meant for views metres apart) lets
 // every neighbour keep almost all its matches, and then the ratio ranks neighbours with fewer
 // features first: that was why only 2 in 3 queries ranked the true node first. So the windows
-// here are tight (2 deg bearing residual around the consensus rotation, 1 deg elevation change,
-// scale within 2^0.5): the node the robot stands at keeps its matches, its neighbours keep only
-// their far landmarks, and wrong places almost none. A robot between nodes still ranks the
-// nearest first (least parallax); widen the windows for sparse maps.
+// here are as tight as the keypoints repeat (0.5 deg bearing residual around the consensus
+// rotation, 0.3 deg elevation change, scale within 2^0.5): the node the robot stands at keeps its
+// matches, its neighbours keep only their far landmarks, and wrong places almost none. The
+// windows are the measured precision: `omninav-bench localize --residuals` gives, for the matches
+// between a query and the view stored at the same place (SIFT at detection_scale 0.5 on the
+// 720 x 180 panorama, day and night queries, small and hall worlds), p95 0.36-0.50 deg in bearing
+// and 0.29-0.33 deg in elevation, against p50 0.5-0.7 / 0.5-0.8 deg and p90 3-3.7 / 1.7-2.4 deg
+// at the nearest node 0.24-0.52 m away. Session 3's 2 deg / 1 deg kept 4-6 times more of the
+// neighbours' parallax than the true node needs, so 0.2 m neighbours often outranked it.
+// A robot between nodes still ranks the nearest first (least parallax) but with fewer positives;
+// a camera with coarser keypoints (a real lens, another resolution) needs its own measurement,
+// and sparse maps wider windows.
 //
 // The index only decides which nodes are matched exactly; the decision itself is the paper's.
 // Stored features are fetched through a FeatureProvider (typically MapStore::GetFeatures on the
@@ -44,6 +52,7 @@
 #include <vector>
 
 #include "drivers/base/status.h"
+#include "nav/localization/acceptance.h"
 #include "nav/localization/bow_index.h"
 #include "nav/localization/vocabulary.h"
 #include "nav/vision/angles.h"
@@ -61,24 +70,15 @@ struct LocalizerOptions {
   size_t prefilter_size = 64;  // tf-idf candidates re-ranked by word-level verification
   size_t shortlist_size = 8;   // of those, matched exactly
   size_t keypoint_cache_nodes = 20000;
-  double accept_ratio = 0.7;      // r_second / r_best must not exceed this (paper)
-  int min_positive_matches = 12;  // below this the best node is not trusted either
+  AcceptanceOptions acceptance;  // the paper's rule and its floors
   size_t feature_cache_nodes = 128;
   MatchOptions match;
   // Same-place verification (see above): the bearing window around the consensus rotation, the
   // scale window, and the elevation window.
-  RejectionOptions rejection = {.max_bearing_residual_rad = RadFromDeg(2.0),
+  RejectionOptions rejection = {.max_bearing_residual_rad = RadFromDeg(0.5),
                                 .max_abs_log2_scale_ratio = 0.5,
                                 .min_inliers = 3};
-  double max_elevation_residual_rad = RadFromDeg(1.0);
-};
-
-struct Candidate {
-  int64_t node = 0;
-  double ratio = 0;  // matching ratio r
-  int positive_matches = 0;
-  float bow_score = 0;
-  double rotation_rad = 0;  // current heading minus the node's heading (from the inliers)
+  double max_elevation_residual_rad = RadFromDeg(0.3);
 };
 
 struct LocalizationResult {
@@ -86,6 +86,7 @@ struct LocalizationResult {
   int64_t node = 0;  // the accepted node (0 when not accepted)
   double rotation_rad = 0;
   double second_over_best = 0;        // r_second / r_best (0 when r_best is 0)
+  double second_over_best_bound = 0;  // the same on the ratios' bounds: what was judged
   std::vector<Candidate> candidates;  // ranked by ratio, best first
   std::string reason;
   // Where the time went, ms.
