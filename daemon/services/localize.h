@@ -1,6 +1,8 @@
 // Localize: which taught node the robot is at, from the current panorama alone (the paper's
 // localization by matching ratio): every node is matched (Observe), nodes with fewer than
-// min_positive_matches count as 0, and the best is accepted when r_second / r_best <= 0.7.
+// min_positive_matches count as 0, and the best is accepted by nav/localization's Decide: the
+// paper's r_second / r_best <= 0.7 on the ratios' Wilson bounds, never for a node under 30
+// features (acceptance.h says why point ratios of small counts accepted wrong nodes).
 //
 // Thread-safety: pure; any thread but the control thread (it matches against every node).
 #pragma once
@@ -16,11 +18,14 @@ namespace omninav::services {
 struct LocalizeOptions {
   int min_positive_matches = 20;
   double max_ratio_second_to_best = 0.7;
+  int min_node_features = 30;  // see localization::AcceptanceOptions
+  double confidence_z = 1.0;
 };
 
 // The answer to the state machine's Effect::kLocalize `request_id`. Not accepted (no node) when
 // no node has enough matches; not accepted (candidates listed) when the best is ambiguous, with
-// best_two_adjacent set when one of `edges` joins the two best candidates.
+// best_two_adjacent set when one of `edges` joins the two best candidates. `ratio` is the point
+// r_second / r_best (the decision used its bounds).
 sm::LocalizationInput LocalizeView(uint32_t request_id, const FeatureSet& current,
                                    std::span<const NodeView> nodes,
                                    std::span<const EdgeView> edges = {},

@@ -60,5 +60,29 @@ TEST(ServicesLocalize, TellsWhetherAmbiguousTwinsAreNeighbours) {
   EXPECT_FALSE(ok.best_two_adjacent);
 }
 
+// A node too poor to be judged: 25 of the current view's own features, all re-found (r = 1,
+// 25 positives >= 20). The point rule accepted it over the node the view was taken at; a ratio of
+// 25 tiny numbers must not be accepted.
+TEST(ServicesLocalize, ANodeWithTooFewFeaturesIsNotAccepted) {
+  testing::Views views;
+  const FeatureSet cur = views.At(4.2, 2.0, 0.0);
+  ASSERT_GT(cur.size(), 100u);
+  FeatureSet poor;
+  poor.panorama_width_px = cur.panorama_width_px;
+  poor.panorama_height_px = cur.panorama_height_px;
+  poor.features.assign(cur.features.begin(), cur.features.begin() + 25);
+  poor.descriptors = cur.descriptors.rowRange(0, 25).clone();
+  const FeatureSet here = views.At(4.2, 2.0, 1.0);
+  const std::vector<NodeView> nodes = {{1, {4.2, 2.0, 0}, &poor}, {2, {4.2, 2.0, 1.0}, &here}};
+  const sm::LocalizationInput li = LocalizeView(1, cur, nodes);
+  ASSERT_GE(li.num_candidates, 2);
+  EXPECT_EQ(li.candidates[0], 1u);
+  EXPECT_FALSE(li.accepted) << "ratio " << li.ratio;
+  // Without it the node the view was taken at is accepted.
+  const sm::LocalizationInput ok = LocalizeView(2, cur, std::span(nodes).subspan(1));
+  EXPECT_TRUE(ok.accepted);
+  EXPECT_EQ(ok.node, 2u);
+}
+
 }  // namespace
 }  // namespace omninav::services
