@@ -22,3 +22,5 @@ omninav_add_test(test_statemachine_no_alloc LABELS unit
 omninav_add_test(test_statemachine_stereo_loop LABELS sim
   SOURCES statemachine/stereo_closed_loop_test.cpp
   LIBS omninav_statemachine omninav_obstacle_stereo omninav_sim_world)
+target_compile_definitions(test_statemachine_stereo_loop PRIVATE
+  OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,6 +4,7 @@
 // summary). Two targets, so that two complete runs fit a CI budget.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <string>
@@ -79,8 +80,16 @@ TEST(SimRoam, ReachesTargetsAndIsDeterministic) {
   EXPECT_EQ(a.people_contacts, 0);  // contacts the robot caused (walkers bumping it are apart)
   ASSERT_EQ(a.results.size(), static_cast<size_t>(kTargets));
   for (const TargetResult& r : a.results) {
+    std::printf("target %d node %u: %s, %.1f cm, %.1f deg, %.1f-%.1f s, %d relocalizations\n",
+                r.index, r.node, r.outcome.c_str(), r.error_cm, r.heading_err_deg, r.start_s,
+                r.end_s, r.relocalizations);
+    std::string log;  // the target's phase changes, shown if it was not reached
+    for (const PhaseSample& p : a.phases) {
+      if (p.t_s >= r.start_s && p.t_s <= r.end_s)
+        log += " " + std::to_string(p.t_s) + " " + p.phase;
+    }
     EXPECT_TRUE(r.reached) << "target " << r.index << " node " << r.node << ": " << r.outcome << " "
-                           << r.error_cm << " cm";
+                           << r.error_cm << " cm; phases:" << log;
   }
   // Same seed, same run: bit-identical results, trajectory and phase log.
   EXPECT_EQ(a.nodes, b.nodes);

@@ -7,8 +7,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <vector>
 
+#include "drivers/sim/robot_plant.h"
 #include "drivers/sim/stereo_renderer.h"
 #include "drivers/sim/world.h"
 #include "nav/obstacle/stereo_obstacles.h"
@@ -28,21 +32,38 @@ constexpr char kRoom[] = R"({
     { "from": [6, -3], "to": [6, 3], "base": { "procedural": "noise", "seed": 3 } },
     { "from": [6, 3], "to": [-1, 3], "base": { "procedural": "stripes", "seed": 4 } },
     { "from": [-1, 3], "to": [-1, -3], "base": { "procedural": "noise", "seed": 5 } } ],
-  "boxes": [ { "center": [2.2, 0.05], "size": [0.4, 0.6], "height": 0.6,
+  "boxes": [ { "center": [BOX_X, BOX_Y], "size": [BOX_W, BOX_D], "height": 0.6,
                "texture": { "procedural": "wood", "seed": 7, "color": [150, 105, 65] } } ],
   "lights": { "day": { "gain": 1.0, "tint": [1.0, 1.0, 1.0] } },
   "people": { "count": 0, "radius": 0.22, "height": 1.75, "speed_mps": 0.7, "seed": 3 },
   "start": [0, 0, 0] })";
 
-double BoxDistance(double x, double y) {
-  const double dx = std::max(0.0, std::fabs(x - 2.2) - 0.2);
-  const double dy = std::max(0.0, std::fabs(y - 0.05) - 0.3);
-  return std::hypot(dx, dy);
+struct BoxCase {
+  double cx, cy, size_x, size_y;  // centre and size (m), axis aligned
+};
+
+std::string RoomWith(const BoxCase& b) {
+  std::string text = kRoom;
+  auto put = [&](const std::string& key, double value) {
+    text.replace(text.find(key), key.size(), std::to_string(value));
+  };
+  put("BOX_X", b.cx);
+  put("BOX_Y", b.cy);
+  put("BOX_W", b.size_x);
+  put("BOX_D", b.size_y);
+  return text;
 }
 
-TEST(StereoClosedLoopTest, SeesTheBoxWithThePanHeadAndGoesRoundIt) {
-  auto world = sim::ParseWorld(kRoom, "stereo-closed-loop.json");
+// Drives from `start` to the node at `goal` in the world. `box_on_path`: the leg must go round
+// something (contour following, the head panning into it). `pose_error_y_m`: the node's stored pose
+// estimate is this much off along +y, as odometry drift leaves it (general positioning aims beside
+// the node; homing, on the true node, corrects it).
+void GoRound(const std::string& world_text, Pose2 start, Pose2 goal, bool box_on_path = true,
+             double pose_error_y_m = 0.0) {
+  auto world = sim::ParseWorld(world_text, "stereo-closed-loop.json");
   ASSERT_TRUE(world.ok()) << world.status().ToString();
+  // Only for its clearance query: distance of the robot's disc to walls and boxes.
+  const sim::RobotPlant plant(*world, sim::PlantOptions{}, {start.x_m, start.y_m, start.theta_rad});
   sim::StereoRenderer renderer(*world);
   const sim::StereoOptions& o = renderer.options();
   obstacle::StereoCalibration calib;
@@ -66,11 +87,10 @@ TEST(StereoClosedLoopTest, SeesTheBoxWithThePanHeadAndGoesRoundIt) {
   h.p.stabilize_at_start = false;
   h.p.homing_done_enter_error = 0.02;
   h.p.homing_done_exit_error = 0.04;
-  const Pose2 goal{4.5, 0.0, 0.0};
-  Pose2 truth{0, 0, 0};
+  Pose2 truth = start;
   double pan = 0;
   h.in.odom.pose = truth;
-  h.ToReadyLocalized(0.0);
+  h.ToReadyLocalized(start.theta_rad);
   Command c;
   c.kind = CommandKind::kGoto;
   c.node = 2;
@@ -81,13 +101,15 @@ TEST(StereoClosedLoopTest, SeesTheBoxWithThePanHeadAndGoesRoundIt) {
   r.start_node = 1;
   r.num_legs = 1;
   r.legs[0].to_node = 2;
-  r.legs[0].target = goal;
+  // The harness localizes at node 1 = map origin: the map frame is the world shifted by start.
+  r.legs[0].target = {goal.x_m - start.x_m, goal.y_m - start.y_m + pose_error_y_m, goal.theta_rad};
   r.legs[0].has_target_heading = true;
   h.SendRoute(r);
 
   const double dt = testing::Harness::kDt;
   const double max_pan_rate = 2.0;  // rad/s, the head drive
   double min_clearance = 1e9, max_pan_seen = 0;
+  std::string nearest, trace;  // trace: one line a second, printed if the run fails
   bool avoided = false;
   sim::StereoFrame frame;
   int step = 0;
@@ -122,20 +144,87 @@ TEST(StereoClosedLoopTest, SeesTheBoxWithThePanHeadAndGoesRoundIt) {
     truth.theta_rad = WrapAngle(truth.theta_rad + w * dt);
     pan += std::clamp(h.out.pan_target_rad - pan, -max_pan_rate * dt, max_pan_rate * dt);
     max_pan_seen = std::max(max_pan_seen, std::fabs(pan));
-    min_clearance = std::min(min_clearance, BoxDistance(truth.x_m, truth.y_m));
+    std::string what;
+    const double clearance = plant.ClearanceAt({truth.x_m, truth.y_m}, &what);
+    if (clearance < min_clearance) {
+      min_clearance = clearance;
+      nearest = what;
+    }
+    if (step % 50 == 0) {
+      char line[160];
+      std::snprintf(line, sizeof line, "%6.1f s (%5.2f, %5.2f, %6.1f deg) %-20s v %5.2f w %5.2f\n",
+                    step * dt, truth.x_m, truth.y_m, truth.theta_rad * 180 / M_PI,
+                    PhaseName(h.s.phase), v, w);
+      trace += line;
+    }
   }
   std::printf(
-      "stereo closed loop: %.1f s simulated, box clearance %.2f m (robot radius %.2f), "
-      "max |pan| %.2f rad, final error %.1f cm\n",
-      step * dt, min_clearance, h.p.robot_radius_m, max_pan_seen,
+      "stereo closed loop: %.1f s simulated, min clearance %.2f m (%s), max |pan| %.2f rad, "
+      "final error %.1f cm\n",
+      step * dt, min_clearance, nearest.c_str(), max_pan_seen,
       100 * std::hypot(truth.x_m - goal.x_m, truth.y_m - goal.y_m));
   EXPECT_EQ(h.s.reason, Reason::kGoalReached)
-      << ModeName(h.s.mode) << "/" << PhaseName(h.s.phase) << " " << ReasonName(h.s.reason);
-  EXPECT_TRUE(avoided);
-  EXPECT_GT(min_clearance, h.p.robot_radius_m);  // never touched the box
-  EXPECT_GT(max_pan_seen, 0.2);                  // the head looked into the turns
+      << ModeName(h.s.mode) << "/" << PhaseName(h.s.phase) << " " << ReasonName(h.s.reason) << "\n"
+      << trace;
+  if (box_on_path) {
+    EXPECT_TRUE(avoided);
+    EXPECT_GT(max_pan_seen, 0.2);  // the head looked into the turns
+  }
+  EXPECT_GT(min_clearance, 0.0) << nearest << "\n" << trace;  // the disc never touched anything
   EXPECT_LT(std::hypot(truth.x_m - goal.x_m, truth.y_m - goal.y_m), 0.04);
 }
 
+constexpr Pose2 kStart{0, 0, 0}, kGoal{4.5, 0, 0};
+
+TEST(StereoClosedLoopTest, SeesTheBoxWithThePanHeadAndGoesRoundIt) {
+  GoRound(RoomWith({2.2, 0.05, 0.4, 0.6}), kStart, kGoal);
+}
+
+// A 0.3 m square box, on the path or just off it: seen only partly at a time.
+TEST(StereoClosedLoopTest, GoesRoundASmallBoxOnThePath) {
+  GoRound(RoomWith({2.2, 0.0, 0.3, 0.3}), kStart, kGoal);
+}
+TEST(StereoClosedLoopTest, GoesRoundASmallBoxJustLeftOfThePath) {
+  GoRound(RoomWith({2.2, 0.15, 0.3, 0.3}), kStart, kGoal);
+}
+TEST(StereoClosedLoopTest, GoesRoundASmallBoxJustRightOfThePath) {
+  GoRound(RoomWith({2.2, -0.15, 0.3, 0.3}), kStart, kGoal);
+}
+
+// etc/worlds/small.json as text.
+std::string SmallWorld() {
+  std::ifstream in(std::string(OMNINAV_TEST_SOURCE_DIR) + "/etc/worlds/small.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// etc/worlds/small.json with one more box of `size_m` at `at`.
+std::string SmallWorldWithBox(double x, double y, double size_m) {
+  std::string text = SmallWorld();
+  const std::string boxes = "\"boxes\": [";
+  const size_t at = text.find(boxes);
+  if (at == std::string::npos) return "";
+  char box[256];
+  std::snprintf(box, sizeof box,
+                R"({ "center": [%.3f, %.3f], "size": [%.3f, %.3f], "height": 0.5,
+                     "texture": { "procedural": "noise", "seed": 21, "color": [60, 120, 60] } },)",
+                x, y, size_m, size_m);
+  text.insert(at + boxes.size(), box);
+  return text;
+}
+
+// The daemon test's scene (DaemonNavigation.AvoidsABoxPutOnTheTaughtRoute): a 0.3 m box halfway
+// along the small world's edge from (6.0, 2.0) to (8.0, 1.0) in the second room.
+TEST(StereoClosedLoopTest, GoesRoundABoxOnTheSmallWorldsSecondRoomEdge) {
+  const double heading = std::atan2(1.0 - 2.0, 8.0 - 6.0);
+  GoRound(SmallWorldWithBox(7.0, 1.5, 0.3), {6.0, 2.0, heading}, {8.0, 1.0, heading});
+}
+
+// Through the small world's 1 m doorway, from the second room back into the first (the leg of
+// DaemonNavigation.TeachesNodes... that used to end in a corner of the wrong room).
+TEST(StereoClosedLoopTest, PassesTheSmallWorldsDoorway) {
+  GoRound(SmallWorld(), {6.0, 2.0, M_PI}, {4.2, 2.0, M_PI}, /*box_on_path=*/false);
+}
 }  // namespace
 }  // namespace omninav::sm
