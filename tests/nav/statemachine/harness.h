@@ -150,6 +150,19 @@ class Harness {
     for (int i = 0; i < p.align_hold_cycles; ++i) Step();
     ASSERT_EQ(s.phase, Phase::kGeneralPositioning);
   }
+  // A two-leg route: node 2 at (2, 0) passed through (no heading), then node 3 at (2, 2).
+  void ToGeneralPositioningOnTwoLegs() {
+    p.stabilize_at_start = false;
+    ToPlanning(3);
+    Route r = OneLegRoute(Pose2{2, 0, 0});
+    r.num_legs = 2;
+    r.legs[0].has_target_heading = false;
+    r.legs[1].to_node = 3;
+    r.legs[1].target = Pose2{2, 2, M_PI / 2};
+    SendRoute(r);
+    Steps(p.align_hold_cycles);
+    ASSERT_EQ(s.phase, Phase::kGeneralPositioning);
+  }
   // A wall across the path `ahead_m` in front of the robot (odometry frame, robot at origin).
   void PutWallAhead(double ahead_m) {
     auto& g = in.obstacles;

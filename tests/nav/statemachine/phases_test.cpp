@@ -302,16 +302,7 @@ TEST(PhasesTest, FinalHeadingAlignmentThenGoalReached) {
 
 TEST(PhasesTest, TwoLegsRunInSequence) {
   Harness h;
-  h.p.stabilize_at_start = false;
-  h.ToPlanning(3);
-  Route r = h.OneLegRoute(Pose2{2, 0, 0});
-  r.num_legs = 2;
-  r.legs[0].has_target_heading = false;
-  r.legs[1].to_node = 3;
-  r.legs[1].target = Pose2{2, 2, M_PI / 2};
-  h.SendRoute(r);
-  h.Steps(h.p.align_hold_cycles);
-  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  h.ToGeneralPositioningOnTwoLegs();
   h.in.odom.pose = Pose2{2.0, 0.0, 0.0};
   h.SeeNode(2, 80, 0.0);
   h.Steps(1 + h.p.homing_done_hold_cycles);
@@ -437,16 +428,7 @@ TEST(PhasesTest, HomingSlowsForAnObstacleInTheWay) {
 // is still trusted, the robot drives on to the next node instead of relocalizing.
 TEST(PhasesTest, PassThroughHomingFailureDrivesOnToTheNextNode) {
   Harness h;
-  h.p.stabilize_at_start = false;
-  h.ToPlanning(3);
-  Route r = h.OneLegRoute(Pose2{2, 0, 0});
-  r.num_legs = 2;
-  r.legs[0].has_target_heading = false;
-  r.legs[1].to_node = 3;
-  r.legs[1].target = Pose2{2, 2, M_PI / 2};
-  h.SendRoute(r);
-  h.Steps(h.p.align_hold_cycles);
-  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  h.ToGeneralPositioningOnTwoLegs();
   h.in.odom.pose = Pose2{1.9, 0.0, 0.0};  // within the arrival bound by odometry
   h.SeeNode(2, 5, 0.5);                   // but too few matches to home
   h.Step();
@@ -465,16 +447,7 @@ TEST(PhasesTest, PassThroughHomingFailureDrivesOnToTheNextNode) {
 // next node lies beyond whatever stopped the robot, skipping to it would lead into the same corner.
 TEST(PhasesTest, StalledApproachToAPassThroughNodeRelocalizes) {
   Harness h;
-  h.p.stabilize_at_start = false;
-  h.ToPlanning(3);
-  Route r = h.OneLegRoute(Pose2{2, 0, 0});
-  r.num_legs = 2;
-  r.legs[0].has_target_heading = false;
-  r.legs[1].to_node = 3;
-  r.legs[1].target = Pose2{2, 2, M_PI / 2};
-  h.SendRoute(r);
-  h.Steps(h.p.align_hold_cycles);
-  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  h.ToGeneralPositioningOnTwoLegs();
   h.PutWallAhead(0.3);  // the harness's robot does not move: no progress
   h.ClearEffects();
   h.Steps(static_cast<int>(h.p.gp_no_progress_timeout_s / Harness::kDt) + 5);
