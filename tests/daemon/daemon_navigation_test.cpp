@@ -13,6 +13,7 @@
 #include <signal.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -97,16 +98,30 @@ class DaemonNavigation : public ::testing::Test {
   }
 
   // Polls status until the goal is no longer active (or a bounded number of polls); collects the
-  // navigation phases seen on the way.
+  // navigation phases seen on the way, and in timeline_ every change of state or phase with the
+  // simulated time and true pose (printed by the tests when the goal is not reached).
   json WaitForGoal(std::set<std::string>* phases) {
     json s;
+    std::string last;
+    timeline_.clear();
     for (int i = 0; i < 2000000; ++i) {
       s = Status();
       if (s["state"] == "NAVIGATING") phases->insert(s["substate"].get<std::string>());
+      const std::string now = s["state"].get<std::string>() + "/" +
+                              s["substate"].get<std::string>() + " " + s["reason"].dump();
+      if (now != last) {
+        char line[200];
+        std::snprintf(line, sizeof line, "%8.2f s (%5.2f, %5.2f) %s\n", s["time_s"].get<double>(),
+                      s["truth"]["x_m"].get<double>(), s["truth"]["y_m"].get<double>(),
+                      now.c_str());
+        timeline_ += line;
+        last = now;
+      }
       if (s["goal"]["outcome"] != "active") break;
     }
     return s;
   }
+  std::string timeline_;
 
   // Teleoperation, as an operator with `omninav drive` would: short drive commands steered from
   // where the robot truly is.
@@ -173,7 +188,7 @@ TEST_F(DaemonNavigation, TeachesNodesThenGoesToTheFarOneThroughThePhasesAndKeeps
   ASSERT_EQ(r["ok"], true) << r.dump();
   std::set<std::string> phases;
   const json s = WaitForGoal(&phases);
-  EXPECT_EQ(s["goal"]["outcome"], "reached") << s.dump();
+  EXPECT_EQ(s["goal"]["outcome"], "reached") << s.dump() << "\n" << timeline_;
   EXPECT_TRUE(phases.count("ALIGNMENT"));
   EXPECT_TRUE(phases.count("GENERAL_POSITIONING"));
   EXPECT_TRUE(phases.count("POSE_STABILIZATION"));
@@ -205,18 +220,20 @@ TEST_F(DaemonNavigation, TeachesNodesThenGoesToTheFarOneThroughThePhasesAndKeeps
 // omninavd restarts on the same map in a copy of the world with a box standing on the taught
 // edge. The stereo pair sees it, the robot follows its contour (OBSTACLE_AVOIDANCE) and still
 // reaches the node, touching nothing.
-// DISABLED: not reliable yet. Measured 2026-12-14 (build/bin/test_daemon_navigation
-// --gtest_also_run_disabled_tests --gtest_filter='*Box*'): the robot stalls beside the box's
-// corner (the contour law's +-35 deg front sector is clear while the robot's corridor is not, so
-// ConstrainByGrid scales v to 0) in 2 of 2 runs. Turning in place in that case made 1 of 2 runs
-// reach the node but broke the drive-fault recovery of `omninav-bench faults` (stuck cycling
-// OBSTACLE_AVOIDANCE <-> GENERAL_POSITIONING), so it was reverted; contour following needs the
-// corridor check inside its own law.
-TEST_F(DaemonNavigation, DISABLED_AvoidsABoxPutOnTheTaughtRoute) {
+// The edge is the second room's, from (6.0, 2.0) to (8.0, 1.0): the box leaves 1.35 m of floor
+// on either side. (On the first room's edge a box leaves 0.55 m to the table and 0.75 m to a
+// plain wall that stereo cannot see: no passage for a 0.5 m robot that keeps 5 cm margins to
+// what it sees; tests/nav/statemachine/stereo_closed_loop_test.cpp runs the same scene faster.)
+TEST_F(DaemonNavigation, AvoidsABoxPutOnTheTaughtRoute) {
   Start();
+  // Teleoperate through the doorway into the second room, then teach its edge.
+  DriveTo(3.8, 0.8);
+  DriveTo(4.2, 2.0);
+  DriveTo(6.0, 2.0);
   json r = Call("map_start");
   ASSERT_EQ(r["ok"], true) << r.dump();
-  DriveTo(3.8, 0.8);
+  const json first = Status()["truth"];
+  DriveTo(8.0, 1.0);
   r = Call("node_add", {{"name", "far"}});
   ASSERT_EQ(r["ok"], true) << r.dump();
   const int64_t far = r["result"]["node"];
@@ -225,28 +242,34 @@ TEST_F(DaemonNavigation, DISABLED_AvoidsABoxPutOnTheTaughtRoute) {
 
   std::ifstream in(daemon_test::SourceDir() + "/etc/worlds/small.json");
   json world = json::parse(in);
-  // 0.3 m square, 0.5 m tall, halfway along the straight edge from the start (1.0, 1.0) to the
-  // node at (3.8, 0.8): free floor of 0.5 m or more on either side.
+  // 0.3 m square, 0.5 m tall, halfway along the taught edge.
   world["boxes"].push_back(
-      {{"center", {2.4, 0.9}},
+      {{"center", {7.0, 1.5}},
        {"size", {0.3, 0.3}},
        {"height", 0.5},
        {"texture", {{"procedural", "noise"}, {"seed", 21}, {"color", {60, 120, 60}}}}});
+  // Restart where the first node was taught.
+  world["start"] = {first["x_m"], first["y_m"], first["theta_rad"]};
   const std::string boxed = dir_ + "/small-with-box.json";
   std::ofstream(boxed) << world.dump(1);
-  Start(boxed);  // at the world's start pose, the first node's place
+  Start(boxed);
 
   r = Call("goto", {{"node", far}});
   ASSERT_EQ(r["ok"], true) << r.dump();
   std::set<std::string> phases;
   const json s = WaitForGoal(&phases);
-  EXPECT_EQ(s["goal"]["outcome"], "reached") << s.dump();
+  EXPECT_EQ(s["goal"]["outcome"], "reached") << s.dump() << "\n" << timeline_;
   EXPECT_TRUE(phases.count("OBSTACLE_AVOIDANCE")) << "the box was not seen";
   EXPECT_LT(
-      std::hypot(s["truth"]["x_m"].get<double>() - 3.8, s["truth"]["y_m"].get<double>() - 0.8),
+      std::hypot(s["truth"]["x_m"].get<double>() - 8.0, s["truth"]["y_m"].get<double>() - 1.0),
       0.10)
       << s.dump();
   EXPECT_EQ(s["truth"]["collisions"], 0) << s.dump();
+  std::printf("box avoided: %s, final error %.1f cm, %s s simulated, collisions %s\n",
+              s["goal"]["outcome"].get<std::string>().c_str(),
+              100 * std::hypot(s["truth"]["x_m"].get<double>() - 8.0,
+                               s["truth"]["y_m"].get<double>() - 1.0),
+              s["time_s"].dump().c_str(), s["truth"]["collisions"].dump().c_str());
   EXPECT_EQ(Stop(), 0);
 }
 
