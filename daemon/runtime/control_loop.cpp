@@ -318,6 +318,12 @@ void ControlLoop::HandleEffects(const sm::StepOutput& out, const ControlCommand*
       case sm::Event::kHomingFailed:
         OMNI_NOTICE(kLog, "homing to node %u failed: relocalize and replan", e.node);
         break;
+      case sm::Event::kHomingDisagreesWithOdometry:
+        OMNI_NOTICE(kLog,
+                    "homing settled off node %u by odometry (a false equilibrium): approaching "
+                    "it on odometry, then homing again",
+                    e.node);
+        break;
       case sm::Event::kFaultResumed:
         OMNI_NOTICE(kLog, "fault reset: resuming the leg to node %u on odometry", e.node);
         break;

@@ -40,6 +40,7 @@ enum class Event : uint8_t {
   kHoldChanged,      // reason: new hold reason (kNone: moving again)
   kFaultResumed,     // node: the interrupted leg's target, resumed on odometry after a reset
   kConfirmByHoming,  // node, other_node: homing to the ambiguous best candidate to localize again
+  kHomingDisagreesWithOdometry,  // node: homing settled off it by odometry; approach it again
   kEffectsOverflow,
 };
 

@@ -65,6 +65,15 @@ struct Params {
   // cycles, and a single noisy frame under the threshold is no evidence of arrival (seen in the
   // roam: settled on one frame 10.6 cm off the node, with per-frame noise of ~5 cm).
   int homing_done_hold_frames = 3;
+  // Homing that settles where odometry disagrees is a false equilibrium of the image error, not
+  // arrival: the rendered fields (omninav-bench homing) have such sinks 1-1.5 m from a node, e.g.
+  // beside a box or a near wall, and a run was reported reached 1.6 m off the node (its
+  // odometry, 2.2 m since the last pin, said 1.6 m). With trusted odometry, settling farther
+  // than this bound (+ the fraction per metre travelled since the pin, for drift) from the
+  // node is refused: general positioning drives on odometry to within gp_arrival_bound_m
+  // (visual switch off), then homing starts again there; a second refusal is a homing failure.
+  double homing_odometry_check_m = 0.5;
+  double homing_odometry_check_per_m = 0.1;
   int homing_min_matches = 20;         // fewer positive matches count as "lost"
   double homing_fail_timeout_s = 5.0;  // lost this long (or camera stale this long): failure
   double homing_timeout_s = 60.0;      // not converged by then: failure

@@ -60,6 +60,9 @@ struct State {
   // NAVIGATING/POSE_STABILIZATION onto an ambiguous localization's best candidate, to localize
   // again there (Params::confirm_ambiguous_by_homing); kNoNode otherwise. Not the robot's node.
   uint32_t confirm_node = kNoNode;
+  // The target whose homing settled where odometry disagreed (Params::homing_odometry_check_m):
+  // its visual switch is off until the next pin, and a second such settle is a homing failure.
+  uint32_t homing_refused_node = kNoNode;
   Route route;
   int leg_index = 0;  // -1: stabilizing on the route's start node
 

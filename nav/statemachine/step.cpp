@@ -153,12 +153,23 @@ class Stepper {
     s().map_pose_known = true;
     s().odom_since_pin_m = 0;
     s().fallback_node = kNoNode;
+    s().homing_refused_node = kNoNode;
   }
   bool OdometryTrusted() const {
     return out_.state.map_pose_known && p_.odometry_trust_distance_m > 0 &&
            out_.state.odom_since_pin_m <= p_.odometry_trust_distance_m;
   }
   Pose2 Map() const { return MapPose(out_.state, in_.odom.pose); }
+  // Homing settled, but trusted odometry puts the robot too far from the target to believe it
+  // (Params::homing_odometry_check_m). Not while confirming an ambiguous localization: there the
+  // map pose is not the robot's.
+  bool SettledOffOdometry(const Target& t) const {
+    if (out_.state.confirm_node != kNoNode || !OdometryTrusted()) return false;
+    const Pose2 m = Map();
+    const double bound =
+        p_.homing_odometry_check_m + p_.homing_odometry_check_per_m * out_.state.odom_since_pin_m;
+    return std::hypot(t.pose.x_m - m.x_m, t.pose.y_m - m.y_m) > bound;
+  }
 
   void HandleCommand();
   void StartMapping(const Command& c);
@@ -656,7 +667,8 @@ bool Stepper::ArrivalSwitch(const Target& t, double distance_m) {
   const bool seen = Fresh(v.valid, v.stamp, now_, p_.camera_timeout_s) && v.node == t.node &&
                     v.positive_matches >= p_.gp_switch_min_matches &&
                     double{v.match_ratio} >= p_.gp_switch_min_ratio &&
-                    distance_m <= p_.gp_match_switch_max_distance_m;
+                    distance_m <= p_.gp_match_switch_max_distance_m &&
+                    s().homing_refused_node != t.node;
   if (distance_m <= p_.gp_arrival_bound_m || seen) {
     EnterPhase(Phase::kPoseStabilization);
     return true;
@@ -821,6 +833,16 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
     if (new_frame) ++s().converged_frames;
     if (++s().converged_cycles >= p_.homing_done_hold_cycles &&
         s().converged_frames >= p_.homing_done_hold_frames) {
+      if (SettledOffOdometry(t)) {
+        Log(Event::kHomingDisagreesWithOdometry, Reason::kNone, t.node);
+        if (s().homing_refused_node == t.node) {
+          HomingFailed(t);
+        } else {
+          s().homing_refused_node = t.node;
+          EnterPhase(Phase::kGeneralPositioning);
+        }
+        return {};
+      }
       if (t.has_heading) {
         s().final_align = true;
         s().hold_cycles = 0;

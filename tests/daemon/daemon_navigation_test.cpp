@@ -48,6 +48,7 @@ class DaemonNavigation : public ::testing::Test {
     std::ofstream(config_) << text;
   }
   void TearDown() override {
+    if (HasFailure()) std::printf("timeline of the last goal:\n%s", timeline_.c_str());
     if (proc_.pid > 0) {
       ::kill(proc_.pid, SIGKILL);
       daemon_test::WaitExit(proc_.pid);
@@ -103,19 +104,29 @@ class DaemonNavigation : public ::testing::Test {
   json WaitForGoal(std::set<std::string>* phases) {
     json s;
     std::string last;
+    double next_line_s = 0;
     timeline_.clear();
     for (int i = 0; i < 2000000; ++i) {
       s = Status();
       if (s["state"] == "NAVIGATING") phases->insert(s["substate"].get<std::string>());
       const std::string now = s["state"].get<std::string>() + "/" +
-                              s["substate"].get<std::string>() + " " + s["reason"].dump();
-      if (now != last) {
-        char line[200];
-        std::snprintf(line, sizeof line, "%8.2f s (%5.2f, %5.2f) %s\n", s["time_s"].get<double>(),
-                      s["truth"]["x_m"].get<double>(), s["truth"]["y_m"].get<double>(),
-                      now.c_str());
+                              s["substate"].get<std::string>() + " " + s["reason"].dump() +
+                              " node " + s["node"].dump();
+      const double t = s["time_s"].get<double>();
+      // Every change, and twice a simulated second meanwhile: where the robot truly is, where
+      // it believes it is, and what vision sees.
+      if (now != last || t >= next_line_s) {
+        char line[300];
+        std::snprintf(line, sizeof line,
+                      "%8.2f s truth (%5.2f, %5.2f, %5.2f) pose (%5.2f, %5.2f, %5.2f) matches %3d "
+                      "%s\n",
+                      t, s["truth"]["x_m"].get<double>(), s["truth"]["y_m"].get<double>(),
+                      s["truth"]["theta_rad"].get<double>(), s["pose"]["x_m"].get<double>(),
+                      s["pose"]["y_m"].get<double>(), s["pose"]["theta_rad"].get<double>(),
+                      s["matches"].get<int>(), now.c_str());
         timeline_ += line;
         last = now;
+        next_line_s = t + 0.5;
       }
       if (s["goal"]["outcome"] != "active") break;
     }
@@ -188,7 +199,7 @@ TEST_F(DaemonNavigation, TeachesNodesThenGoesToTheFarOneThroughThePhasesAndKeeps
   ASSERT_EQ(r["ok"], true) << r.dump();
   std::set<std::string> phases;
   const json s = WaitForGoal(&phases);
-  EXPECT_EQ(s["goal"]["outcome"], "reached") << s.dump() << "\n" << timeline_;
+  EXPECT_EQ(s["goal"]["outcome"], "reached") << s.dump();
   EXPECT_TRUE(phases.count("ALIGNMENT"));
   EXPECT_TRUE(phases.count("GENERAL_POSITIONING"));
   EXPECT_TRUE(phases.count("POSE_STABILIZATION"));
@@ -224,12 +235,14 @@ TEST_F(DaemonNavigation, TeachesNodesThenGoesToTheFarOneThroughThePhasesAndKeeps
 // on either side. (On the first room's edge a box leaves 0.55 m to the table and 0.75 m to a
 // plain wall that stereo cannot see: no passage for a 0.5 m robot that keeps 5 cm margins to
 // what it sees; tests/nav/statemachine/stereo_closed_loop_test.cpp runs the same scene faster.)
-// DISABLED again: it reached the node in 7 of 7 local runs (2.8-5.7 cm), but in the clean-clone
-// CI run on fdd926d the goal was reported reached with the true robot 1.61 m from the node, at
-// (6.39, 1.04), its map pose 1.2 m off that, no OBSTACLE_AVOIDANCE, after 33.8 s simulated: a
-// false homing success (145 matches), not a collision. Cause not found yet. Run it with
-// --gtest_also_run_disabled_tests --gtest_filter='*Box*'.
-TEST_F(DaemonNavigation, DISABLED_AvoidsABoxPutOnTheTaughtRoute) {
+// In one CI run (fdd926d) the goal was reported reached with the true robot 1.61 m from the
+// node, at (6.39, 1.04), with no OBSTACLE_AVOIDANCE: the robot was south-west of the box
+// (gap steering in general positioning), the visual switch started homing about 1.5 m out, and
+// homing settled in a false equilibrium of the image error that `omninav-bench homing` shows at
+// that very place (the field points back west there). Homing that settles where trusted odometry
+// disagrees is now refused (Params::homing_odometry_check_m;
+// PhasesTest.HomingSettledWhereOdometryDisagreesIsNotArrival).
+TEST_F(DaemonNavigation, AvoidsABoxPutOnTheTaughtRoute) {
   Start();
   // Teleoperate through the doorway into the second room, then teach its edge.
   DriveTo(3.8, 0.8);
@@ -263,7 +276,7 @@ TEST_F(DaemonNavigation, DISABLED_AvoidsABoxPutOnTheTaughtRoute) {
   ASSERT_EQ(r["ok"], true) << r.dump();
   std::set<std::string> phases;
   const json s = WaitForGoal(&phases);
-  EXPECT_EQ(s["goal"]["outcome"], "reached") << s.dump() << "\n" << timeline_;
+  EXPECT_EQ(s["goal"]["outcome"], "reached") << s.dump();
   EXPECT_TRUE(phases.count("OBSTACLE_AVOIDANCE")) << "the box was not seen";
   EXPECT_LT(
       std::hypot(s["truth"]["x_m"].get<double>() - 8.0, s["truth"]["y_m"].get<double>() - 1.0),
@@ -275,6 +288,7 @@ TEST_F(DaemonNavigation, DISABLED_AvoidsABoxPutOnTheTaughtRoute) {
               100 * std::hypot(s["truth"]["x_m"].get<double>() - 8.0,
                                s["truth"]["y_m"].get<double>() - 1.0),
               s["time_s"].dump().c_str(), s["truth"]["collisions"].dump().c_str());
+  if (!HasFailure()) std::printf("timeline:\n%s", timeline_.c_str());
   EXPECT_EQ(Stop(), 0);
 }
 

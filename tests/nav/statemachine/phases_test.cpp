@@ -276,6 +276,68 @@ TEST(PhasesTest, HomingDoneNeedsSeveralCameraFrames) {
   EXPECT_TRUE(done());
 }
 
+// Homing that settles where trusted odometry says the node is not (a false equilibrium of the
+// image error, 1.4 m short here) is no arrival: the robot approaches on odometry alone (the
+// visual switch stays off) and homes again from within gp_arrival_bound_m; settling off the
+// node a second time is a homing failure. Without trusted odometry homing is believed.
+TEST(PhasesTest, HomingSettledWhereOdometryDisagreesIsNotArrival) {
+  auto settle = [](Harness& h) {  // converged image error over enough cycles and frames
+    h.SeeNode(2, 80, 0.0);
+    h.Steps(h.p.homing_done_hold_cycles + h.p.homing_done_hold_frames);
+  };
+  auto to_homing_far = [](Harness& h) {  // visual switch 1.4 m before node 2 at (2, 0)
+    h.ToGeneralPositioning();
+    h.in.odom.pose = Pose2{0.6, 0.0, 0.0};
+    h.SeeNode(2, 80, 0.5, 0.1, 0.0);
+    h.Step();
+    ASSERT_EQ(h.s.phase, Phase::kPoseStabilization);
+  };
+  {
+    SCOPED_TRACE("approached again, then reached");
+    Harness h;
+    to_homing_far(h);
+    settle(h);
+    EXPECT_NE(h.LastEvent(Event::kHomingDisagreesWithOdometry), nullptr);
+    EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+    EXPECT_FALSE(h.s.final_align);
+    h.SeeNode(2, 80, 0.5, 0.1, 0.0);  // many matches, 1.4 m away: no visual switch now
+    h.Steps(5);
+    EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+    EXPECT_GT(h.out.wheels.v_mps, 0);        // driving on toward the node
+    h.in.odom.pose = Pose2{1.85, 0.0, 0.0};  // within the arrival bound
+    h.Step();
+    ASSERT_EQ(h.s.phase, Phase::kPoseStabilization);
+    settle(h);
+    EXPECT_TRUE(h.s.final_align);  // believed this time: final heading alignment
+    EXPECT_EQ(h.LastEvent(Event::kHomingFailed), nullptr);
+  }
+  {
+    SCOPED_TRACE("off the node twice: homing failure");
+    Harness h;
+    to_homing_far(h);
+    settle(h);
+    ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);
+    h.in.odom.pose = Pose2{1.85, 0.0, 0.0};
+    h.Step();
+    ASSERT_EQ(h.s.phase, Phase::kPoseStabilization);
+    h.in.odom.pose = Pose2{0.6, 0.0, 0.0};  // homing led it away again
+    h.ClearEffects();
+    settle(h);
+    EXPECT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
+    EXPECT_EQ(h.s.reason, Reason::kHomingFailed);
+    EXPECT_NE(h.s.mode, Mode::kReady);
+  }
+  {
+    SCOPED_TRACE("odometry not trusted: homing is believed");
+    Harness h;
+    h.p.odometry_trust_distance_m = 0;
+    to_homing_far(h);
+    settle(h);
+    EXPECT_EQ(h.LastEvent(Event::kHomingDisagreesWithOdometry), nullptr);
+    EXPECT_TRUE(h.s.final_align);
+  }
+}
+
 TEST(PhasesTest, FinalHeadingAlignmentThenGoalReached) {
   Harness h;
   h.ToPoseStabilization();
