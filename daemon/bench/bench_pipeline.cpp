@@ -1,5 +1,5 @@
 // `omninav-bench pipeline [--world FILE] [--frames N] [--threads N] [--json FILE]
-//  [--octave-layers N] [--contrast T] [--detection-scale K] [--band MIN,MAX] [--width PX]`:
+//  [vision flags, vision_flags.h]`:
 // per-stage latency of the vision step on rendered frames along the world's teaching route:
 // unwrap, features (band-limited SIFT), matching (ratio + cross-check), outlier rejection,
 // homing (Eq. 1 and Eq. 2), score (Eq. 3). Each frame is matched against the view 0.6 m back
@@ -75,8 +75,7 @@ std::vector<sim::Pose2D> RoutePoses(const sim::World& w, double step_m, int coun
 }
 
 int RunPipeline(const std::vector<std::string>& argv) {
-  std::set<std::string> value_flags = {"world",    "frames", "threads", "json",  "octave-layers",
-                                       "contrast", "band",   "width",   "height"};
+  std::set<std::string> value_flags = {"world", "frames", "threads", "json"};
   value_flags.merge(VisionValueFlags());
   auto args = Args::Parse(argv, value_flags);
   auto fail = [](const std::string& m) {
@@ -86,28 +85,13 @@ int RunPipeline(const std::vector<std::string>& argv) {
   if (!args.ok()) return fail(args.status().message());
   auto frames = args->integer("frames", 300);
   auto threads = args->integer("threads", 1);
-  auto layers = args->integer("octave-layers", 3);
-  auto contrast = args->num("contrast", 0.04);
-  auto width = args->integer("width", 720);
-  auto height = args->integer("height", 180);
-  VisualHomingOptions o;
-  auto band =
-      args->list("band", 2, {o.features.band_min_elevation_rad, o.features.band_max_elevation_rad});
   for (const Status* s :
-       {frames.ok() ? nullptr : &frames.status(), threads.ok() ? nullptr : &threads.status(),
-        layers.ok() ? nullptr : &layers.status(), contrast.ok() ? nullptr : &contrast.status(),
-        band.ok() ? nullptr : &band.status(), width.ok() ? nullptr : &width.status(),
-        height.ok() ? nullptr : &height.status()})
+       {frames.ok() ? nullptr : &frames.status(), threads.ok() ? nullptr : &threads.status()})
     if (s) return fail(s->message());
+  VisualHomingOptions o;
   const std::string world_path = args->str("world", "etc/worlds/apartment.json");
   auto world = sim::LoadWorld(world_path);
   if (!world.ok()) return fail(world.status().message());
-  o.panorama.width_px = static_cast<int>(*width);
-  o.panorama.height_px = static_cast<int>(*height);
-  o.features.octave_layers = static_cast<int>(*layers);
-  o.features.contrast_threshold = *contrast;
-  o.features.band_min_elevation_rad = (*band)[0];
-  o.features.band_max_elevation_rad = (*band)[1];
   if (Status s = ApplyVisionFlags(*args, o); !s.ok()) return fail(s.message());
   cv::setNumThreads(static_cast<int>(std::clamp(*threads, 1L, 16L)));
 

@@ -5,8 +5,21 @@
 namespace omninav::bench {
 
 std::set<std::string> VisionValueFlags() {
-  return {"normalize",   "clahe-clip", "clahe-tile",      "root-sift",      "lowe",
-          "ibvs-robust", "ibvs-range", "detection-scale", "elevation-scale"};
+  return {"normalize",
+          "clahe-clip",
+          "clahe-tile",
+          "root-sift",
+          "lowe",
+          "ibvs-robust",
+          "ibvs-range",
+          "detection-scale",
+          "elevation-scale",
+          "width",
+          "height",
+          "octave-layers",
+          "contrast",
+          "band",
+          "max-features"};
 }
 
 namespace {
@@ -23,6 +36,28 @@ Result<bool> OnOff(const Args& args, const std::string& flag, bool fallback) {
 
 Status ApplyVisionFlags(const Args& args, VisualHomingOptions& o) {
   FeatureOptions& f = o.features;
+  auto width = args.integer("width", o.panorama.width_px);
+  if (!width.ok()) return width.status();
+  auto height = args.integer("height", o.panorama.height_px);
+  if (!height.ok()) return height.status();
+  if (*width < 64 || *width > 8192 || *height < 16 || *height > 4096)
+    return Status::Invalid("--width must be in [64, 8192] and --height in [16, 4096]");
+  o.panorama.width_px = static_cast<int>(*width);
+  o.panorama.height_px = static_cast<int>(*height);
+  auto layers = args.integer("octave-layers", f.octave_layers);
+  if (!layers.ok()) return layers.status();
+  f.octave_layers = static_cast<int>(*layers);
+  auto contrast = args.num("contrast", f.contrast_threshold);
+  if (!contrast.ok()) return contrast.status();
+  f.contrast_threshold = *contrast;
+  auto cap = args.integer("max-features", f.max_features);
+  if (!cap.ok()) return cap.status();
+  if (*cap < 0 || *cap > 100000) return Status::Invalid("--max-features must be in [0, 100000]");
+  f.max_features = static_cast<int>(*cap);
+  auto band = args.list("band", 2, {f.band_min_elevation_rad, f.band_max_elevation_rad});
+  if (!band.ok()) return band.status();
+  f.band_min_elevation_rad = (*band)[0];
+  f.band_max_elevation_rad = (*band)[1];
   if (args.has("normalize")) {
     const std::string v = args.str("normalize");
     if (v == "none")
@@ -67,13 +102,16 @@ std::string DescribeVision(const VisualHomingOptions& o) {
   const char* norm = f.contrast == FeatureOptions::Contrast::kNone      ? "none"
                      : f.contrast == FeatureOptions::Contrast::kStretch ? "stretch"
                                                                         : "clahe";
-  char buf[240];
-  std::snprintf(buf, sizeof buf,
-                "detection scale %.2f, normalize %s (clip %.1f, tile %d px), root-sift %s, lowe "
-                "%.2f, ibvs robust %d range %.1f m, elevation scale from %.2f rad",
-                f.detection_scale, norm, f.clahe_clip_limit, f.clahe_tile_px,
-                f.root_sift ? "on" : "off", o.matching.lowe_ratio, o.ibvs.robust_iterations,
-                o.ibvs.assumed_range_m, o.ibvs.elevation_scale_min_rad);
+  char buf[400];
+  std::snprintf(
+      buf, sizeof buf,
+      "panorama %dx%d, band [%.2f, %.2f] rad, octave layers %d, contrast %.3f, max "
+      "features %d, detection scale %.2f, normalize %s (clip %.1f, tile %d px), root-sift %s, lowe "
+      "%.2f, ibvs robust %d range %.1f m, elevation scale from %.2f rad",
+      o.panorama.width_px, o.panorama.height_px, f.band_min_elevation_rad, f.band_max_elevation_rad,
+      f.octave_layers, f.contrast_threshold, f.max_features, f.detection_scale, norm,
+      f.clahe_clip_limit, f.clahe_tile_px, f.root_sift ? "on" : "off", o.matching.lowe_ratio,
+      o.ibvs.robust_iterations, o.ibvs.assumed_range_m, o.ibvs.elevation_scale_min_rad);
   return buf;
 }
 

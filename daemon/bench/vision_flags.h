@@ -1,5 +1,9 @@
 // Command-line flags shared by `omninav-bench homing` and `pipeline` that set the vision options,
 // so both benchmarks measure the same variants:
+//   --width PX --height PX           panorama size
+//   --octave-layers N --contrast T   SIFT's layers per octave and contrast threshold
+//   --band MIN,MAX                   elevation band searched for keypoints (rad)
+//   --max-features N                 keep the N strongest keypoints (before descriptors)
 //   --detection-scale K              SIFT on the band scaled by K (0.5: no 2x upsampling)
 //   --normalize none|stretch|clahe   contrast normalisation of the band before SIFT
 //   --clahe-clip X  --clahe-tile PX  CLAHE's clip limit and tile size

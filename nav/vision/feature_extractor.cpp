@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "nav/vision/scratch_memory.h"
+
 namespace omninav {
 namespace {
 
@@ -59,6 +61,9 @@ Status FeatureOptions::Validate() const {
 
 Result<FeatureExtractor> FeatureExtractor::Create(const FeatureOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
+  // SIFT's pyramids are allocated and freed on every frame: keep that memory mapped
+  // (scratch_memory.h says why and what it costs).
+  KeepFreedMemoryForReuse();
   FeatureExtractor f;
   f.options_ = options;
   f.sift_ = cv::SIFT::create(options.max_features, options.octave_layers,

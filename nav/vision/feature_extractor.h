@@ -11,6 +11,9 @@
 // detection_scale < 1 runs SIFT on a downscaled band (0.5 cancels OpenCV's fixed 2x upsampling:
 // OpenCV 4.6 has no switch for it); positions and sizes are mapped back to panorama pixels.
 //
+// The first Create() sets the process's allocator to keep freed memory for reuse
+// (scratch_memory.h): SIFT's per-frame pyramids would otherwise be page-faulted in every frame.
+//
 // Thread-safety: a FeatureExtractor holds a cv::SIFT; use one per thread. Extract() is not
 // reentrant on the same object.
 #pragma once

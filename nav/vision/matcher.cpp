@@ -1,9 +1,11 @@
 #include "nav/vision/matcher.h"
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 namespace omninav {
@@ -32,15 +34,21 @@ Result<std::vector<FeatureMatch>> MatchFeatures(const FeatureSet& current,
   std::vector<FeatureMatch> out;
   if (current.empty() || reference.empty()) return out;
 
-  // Squared distances |a|^2 + |b|^2 - 2 a.b for every pair, from one GEMM.
-  const cv::Mat& a = current.descriptors;
-  const cv::Mat& b = reference.descriptors;
-  cv::Mat dot;
-  cv::gemm(a, b, -2.0, cv::noArray(), 0.0, dot, cv::GEMM_2_T);
-  cv::Mat a2, b2;
-  cv::reduce(a.mul(a), a2, 1, cv::REDUCE_SUM);
-  cv::reduce(b.mul(b), b2, 1, cv::REDUCE_SUM);
+  // Squared distances |a|^2 + |b|^2 - 2 a.b for every pair, from one matrix product. Eigen's
+  // GEMM, not cv::gemm: OpenCV's fallback GEMM (no BLAS in this build) took 27 ms for 628 x 628
+  // SIFT descriptors, a fifth of the vision step; Eigen's blocked, vectorised kernel takes a few.
+  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const cv::Mat a =
+      current.descriptors.isContinuous() ? current.descriptors : current.descriptors.clone();
+  const cv::Mat b =
+      reference.descriptors.isContinuous() ? reference.descriptors : reference.descriptors.clone();
   const int na = a.rows, nb = b.rows;
+  const Eigen::Map<const RowMajor> ea(a.ptr<float>(), na, a.cols);
+  const Eigen::Map<const RowMajor> eb(b.ptr<float>(), nb, b.cols);
+  RowMajor dot(na, nb);
+  dot.noalias() = -2.0f * (ea * eb.transpose());
+  const Eigen::VectorXf a2 = ea.rowwise().squaredNorm();
+  const Eigen::VectorXf b2 = eb.rowwise().squaredNorm();
 
   std::vector<int> best_for_ref(nb, -1);
   std::vector<float> best_for_ref_d(nb, std::numeric_limits<float>::max());
@@ -48,10 +56,10 @@ Result<std::vector<FeatureMatch>> MatchFeatures(const FeatureSet& current,
   std::vector<float> d1(na, std::numeric_limits<float>::max()),
       d2(na, std::numeric_limits<float>::max());
   for (int i = 0; i < na; ++i) {
-    const float* row = dot.ptr<float>(i);
-    const float ai = a2.at<float>(i);
+    const float* row = dot.data() + static_cast<ptrdiff_t>(i) * nb;
+    const float ai = a2[i];
     for (int j = 0; j < nb; ++j) {
-      const float d = std::max(0.0f, ai + b2.at<float>(j) + row[j]);
+      const float d = std::max(0.0f, ai + b2[j] + row[j]);
       if (d < d1[i]) {
         d2[i] = d1[i];
         d1[i] = d;
