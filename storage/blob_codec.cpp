@@ -77,23 +77,70 @@ Status CheckFeatureSet(const FeatureSet& fs, const std::string& what) {
   return Status::Ok();
 }
 
-std::span<const uint8_t> DescriptorBytes(const cv::Mat& descriptors) {
-  if (descriptors.empty()) return {};
-  // Callers pass continuous matrices (CheckFeatureSet + clone if needed in the store).
-  return {descriptors.ptr<uint8_t>(0), descriptors.total() * descriptors.elemSize()};
+namespace {
+// The uint8 a float32 descriptor value is stored as, or -1 if uint8 cannot hold it exactly (a
+// fraction, out of range, NaN, or -0.0f, whose sign bit would not come back).
+int ExactU8(float v) {
+  if (!(v >= 0.f && v <= 255.f)) return -1;
+  const auto b = static_cast<uint8_t>(v);
+  return std::bit_cast<uint32_t>(static_cast<float>(b)) == std::bit_cast<uint32_t>(v) ? b : -1;
+}
+}  // namespace
+
+EncodedDescriptors EncodeDescriptors(const cv::Mat& descriptors) {
+  EncodedDescriptors out;
+  if (descriptors.empty()) return out;
+  // Callers pass continuous CV_32F matrices (CheckFeatureSet + clone if needed in the store).
+  const auto* v = descriptors.ptr<float>(0);
+  const size_t n = descriptors.total();
+  out.bytes.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const int b = ExactU8(v[i]);
+    if (b < 0) {
+      out.value_bytes = kDescriptorF32;
+      out.bytes.resize(n * 4);
+      std::memcpy(out.bytes.data(), v, n * 4);
+      return out;
+    }
+    out.bytes[i] = static_cast<uint8_t>(b);
+  }
+  return out;
 }
 
 Result<cv::Mat> DecodeDescriptors(std::span<const uint8_t> blob, int64_t rows, int64_t cols,
-                                  const std::string& what) {
+                                  int64_t value_bytes, const std::string& what) {
   if (cols != kDescriptorCols)
     return Status(EILSEQ, what + ": descriptor_cols is " + std::to_string(cols) + ", expected 128");
-  constexpr size_t kRowBytes = kDescriptorCols * 4;
-  if (!HoldsExactly(blob.size(), rows, kRowBytes))
-    return SizeError(what + " descriptors", blob.size(), WantedBytes(rows, kRowBytes),
-                     std::to_string(rows) + " rows x 128 x 4 bytes");
+  if (value_bytes != kDescriptorU8 && value_bytes != kDescriptorF32)
+    return Status(EILSEQ, what + ": descriptor_value_bytes is " + std::to_string(value_bytes) +
+                              ", expected 1 (uint8) or 4 (float32)");
+  const size_t row_bytes = kDescriptorCols * static_cast<size_t>(value_bytes);
+  if (!HoldsExactly(blob.size(), rows, row_bytes))
+    return SizeError(
+        what + " descriptors", blob.size(), WantedBytes(rows, row_bytes),
+        std::to_string(rows) + " rows x 128 x " + std::to_string(value_bytes) + " bytes");
   cv::Mat m(static_cast<int>(rows), static_cast<int>(cols), CV_32F);
-  if (!blob.empty()) std::memcpy(m.data, blob.data(), blob.size());
+  if (blob.empty()) return m;
+  if (value_bytes == kDescriptorF32) {
+    std::memcpy(m.data, blob.data(), blob.size());
+  } else {
+    // convertTo only reads through the header; the const_cast never leads to a write.
+    cv::Mat(m.rows, m.cols, CV_8U, const_cast<uint8_t*>(blob.data())).convertTo(m, CV_32F);
+  }
   return m;
+}
+
+std::optional<std::vector<uint8_t>> PackFloat32AsU8(std::span<const uint8_t> f32) {
+  if (f32.size() % 4 != 0) return std::nullopt;
+  std::vector<uint8_t> out(f32.size() / 4);
+  for (size_t i = 0; i < out.size(); ++i) {
+    float v;
+    std::memcpy(&v, f32.data() + 4 * i, 4);
+    const int b = ExactU8(v);
+    if (b < 0) return std::nullopt;
+    out[i] = static_cast<uint8_t>(b);
+  }
+  return out;
 }
 
 std::vector<uint8_t> EncodeFloats(const std::vector<float>& v) {

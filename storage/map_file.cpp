@@ -194,11 +194,12 @@ Result<MapFileInfo> InspectMapFile(const std::string& path, IntegrityCheck check
     // (length() reads only record headers, not the blobs themselves).
     auto bad = db->Prepare(
         "SELECT id, feature_count, keypoint_stride_bytes, length(keypoints), descriptor_rows, "
-        "descriptor_cols, length(descriptors), histogram_bins, length(histogram) FROM nodes "
+        "descriptor_cols, length(descriptors), histogram_bins, length(histogram), "
+        "descriptor_value_bytes FROM nodes "
         "WHERE keypoint_stride_bytes <> 32 OR descriptor_cols <> 128 OR "
         "length(keypoints) <> feature_count * keypoint_stride_bytes OR "
-        "descriptor_rows <> feature_count OR "
-        "length(descriptors) <> descriptor_rows * descriptor_cols * 4 OR "
+        "descriptor_rows <> feature_count OR descriptor_value_bytes NOT IN (1, 4) OR "
+        "length(descriptors) <> descriptor_rows * descriptor_cols * descriptor_value_bytes OR "
         "length(histogram) <> histogram_bins * 4 LIMIT 1");
     if (!bad) return Unchanged(path, bad.status().code(), bad.status().message());
     auto row = bad->Step();
@@ -209,8 +210,8 @@ Result<MapFileInfo> InspectMapFile(const std::string& path, IntegrityCheck check
                        "node " + c(0) +
                            ": blob sizes disagree with the sizes stored beside them (" + c(1) +
                            " features, keypoints " + c(3) + " bytes at stride " + c(2) +
-                           ", descriptors " + c(6) + " bytes for " + c(4) + " x " + c(5) +
-                           " float32, histogram " + c(8) + " bytes for " + c(7) + " bins)");
+                           ", descriptors " + c(6) + " bytes for " + c(4) + " x " + c(5) + " x " +
+                           c(9) + " bytes, histogram " + c(8) + " bytes for " + c(7) + " bins)");
     }
     auto bad_words =
         db->QueryInt("SELECT count(*) FROM node_words WHERE length(words) <> word_count * 4");

@@ -15,7 +15,7 @@ constexpr const char* kNodeColumns =
     "id, name, created_unix_ms, pose_x_m, pose_y_m, pose_theta_rad, panorama_width_px, "
     "panorama_height_px, feature_count, keypoint_stride_bytes, keypoints, descriptor_rows, "
     "descriptor_cols, descriptors, score, histogram_bins, histogram, lighting, mean_intensity, "
-    "capture_json, panorama_png";
+    "capture_json, descriptor_value_bytes, panorama_png";
 
 bool PathExists(const std::string& path) {
   struct stat st;
@@ -99,6 +99,13 @@ Result<MapStore> MapStore::Open(const std::string& path, const MapStoreOptions& 
     if (Status s = CheckSchemaShape(store.db_); !s.ok())
       return Status(s.code(), path + ": after migration: " + s.message());
     store.info_.schema_version = kSchemaVersion;
+    // A migration that rebuilt a table (v3: the nodes) leaves the old pages free; giving them
+    // back makes the file as small as a fresh one, which every later open,
+    // copy and integrity walk reads. Once per migration; the map is already valid without it.
+    if (Status s = store.db_.Exec("VACUUM"); !s.ok())
+      return Status(s.code(), path + ": migrated to schema version " +
+                                  std::to_string(kSchemaVersion) +
+                                  " (intact), but VACUUM failed: " + s.message());
   }
   return store;
 }
@@ -124,6 +131,7 @@ Result<int64_t> MapStore::AddNode(const NodeRecord& node, std::span<const EdgeRe
   }
   const cv::Mat desc = node.features.descriptors.isContinuous() ? node.features.descriptors
                                                                 : node.features.descriptors.clone();
+  const EncodedDescriptors packed = EncodeDescriptors(desc);
   const std::vector<uint8_t> keypoints = EncodeKeypoints(node.features.features);
   const std::vector<uint8_t> histogram = EncodeFloats(node.histogram);
 
@@ -151,7 +159,7 @@ Result<int64_t> MapStore::AddNode(const NodeRecord& node, std::span<const EdgeRe
   if (b = st->BindBlob(11, keypoints); !b.ok()) return b;
   if (b = st->BindInt(12, n); !b.ok()) return b;
   if (b = st->BindInt(13, kDescriptorCols); !b.ok()) return b;
-  if (b = st->BindBlob(14, DescriptorBytes(desc)); !b.ok()) return b;
+  if (b = st->BindBlob(14, packed.bytes); !b.ok()) return b;
   if (b = st->BindDouble(15, node.score); !b.ok()) return b;
   if (b = st->BindInt(16, static_cast<int64_t>(node.histogram.size())); !b.ok()) return b;
   if (b = st->BindBlob(17, histogram); !b.ok()) return b;
@@ -160,6 +168,7 @@ Result<int64_t> MapStore::AddNode(const NodeRecord& node, std::span<const EdgeRe
   if (b = st->BindText(20, node.capture.extra_json.empty() ? "{}" : node.capture.extra_json);
       !b.ok())
     return b;
+  if (b = st->BindInt(21, packed.value_bytes); !b.ok()) return b;
   if (Status s = st->Run(); !s.ok()) {
     if (s.message().find("UNIQUE constraint failed: nodes.name") != std::string::npos)
       return Status(EEXIST, "a node named '" + node.name + "' already exists");
@@ -201,7 +210,8 @@ Result<NodeRecord> MapStore::ReadNodeRow(SqliteStatement& st, bool with_panorama
   if (st.ColumnInt(11) != count)
     return Status(EILSEQ, what + ": " + std::to_string(st.ColumnInt(11)) + " descriptor rows for " +
                               std::to_string(count) + " features");
-  auto desc = DecodeDescriptors(st.ColumnBlob(13), st.ColumnInt(11), st.ColumnInt(12), what);
+  auto desc = DecodeDescriptors(st.ColumnBlob(13), st.ColumnInt(11), st.ColumnInt(12),
+                                st.ColumnInt(20), what);
   if (!desc) return desc.take_status();
   r.features.descriptors = std::move(*desc);
   r.score = st.ColumnDouble(14);
@@ -212,7 +222,7 @@ Result<NodeRecord> MapStore::ReadNodeRow(SqliteStatement& st, bool with_panorama
   r.capture.mean_intensity = st.ColumnDouble(18);
   r.capture.extra_json = st.ColumnText(19);
   if (with_panorama) {
-    auto png = st.ColumnBlob(20);
+    auto png = st.ColumnBlob(21);
     r.panorama_png.assign(png.begin(), png.end());
   }
   return r;
@@ -255,8 +265,8 @@ Result<SqliteStatement*> MapStore::Cached(CachedSql which) {
       "INSERT INTO nodes(name, created_unix_ms, pose_x_m, pose_y_m, pose_theta_rad, "
       "panorama_png, panorama_width_px, panorama_height_px, feature_count, keypoint_stride_bytes, "
       "keypoints, descriptor_rows, descriptor_cols, descriptors, score, histogram_bins, "
-      "histogram, lighting, mean_intensity, capture_json) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, "
-      "?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20)",
+      "histogram, lighting, mean_intensity, capture_json, descriptor_value_bytes) VALUES (?1, ?2, "
+      "?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21)",
       kInsertEdge,
       std::string("SELECT ") + kNodeColumns + " FROM nodes WHERE id = ?1",
   };

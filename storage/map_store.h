@@ -3,7 +3,8 @@
 //
 // Opening: the file is inspected without writing (map_file.h: header, quick_check, application_id,
 // schema version); a damaged or foreign file is reported and left untouched, a newer schema is
-// refused, an older one is migrated forward after a backup copy "<path>.v<N>.bak". Then it is
+// refused, an older one is migrated forward after a backup copy "<path>.v<N>.bak" (and VACUUMed
+// once, so a table rebuild's old pages are given back). Then it is
 // opened read-write with journal_mode=WAL, synchronous=FULL (a commit reaches the disk before
 // COMMIT returns, so an acknowledged node survives kill -9 and power loss; NORMAL would only lose
 // the last commits on power loss, but "saved" must mean saved) and foreign_keys=ON (removing a
@@ -50,6 +51,8 @@ class MapStore {
   // --- nodes ---
   // Inserts the node and `edges` (whose from/to may be kNewNodeId) in one transaction; returns the
   // new id once committed. Blob sizes are checked first (descriptors N x 128 CV_32F, N = features).
+  // Descriptors are stored as uint8 when every value is an integer 0..255 (SIFT), else float32;
+  // reads always give CV_32F back, bit for bit (blob_codec.h).
   Result<int64_t> AddNode(const NodeRecord& node, std::span<const EdgeRecord> edges = {});
   Result<NodeRecord> GetNode(int64_t id);
   // Only the features (for matching a shortlist): no panorama decode.

@@ -20,9 +20,11 @@
 namespace omninav::storage {
 
 inline constexpr int32_t kApplicationId = 0x4F4E4156;  // "ONAV"
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 // Applies migrations (from_version, to_version] inside one transaction and sets user_version.
+// Runs with foreign_keys off (restored after; checked with foreign_key_check before the commit),
+// so call it outside a transaction. A failed migration leaves the file as it was.
 Status Migrate(SqliteDb& db, int from_version, int to_version);
 
 // Checks that the tables and columns this build reads exist (a file claiming the current version

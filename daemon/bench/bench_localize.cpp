@@ -242,6 +242,16 @@ int RunLocalize(const std::vector<std::string>& argv) {
   double build_index_ms = 0;
   if (std::filesystem::exists(db_path)) {
     auto store = storage::MapStore::Open(db_path, {.read_only = true});
+    if (!store && store.status().code() == ENOTSUP) {
+      // An older schema (or a newer one, which the read-write open refuses too): migrate it,
+      // after the store's backup copy, instead of deleting a map that took half an hour.
+      std::printf("localize: %s: %s; migrating\n", db_path.c_str(),
+                  store.status().message().c_str());
+      const auto t_mig = Clock::now();
+      if (auto rw = storage::MapStore::Open(db_path); !rw) return Fail(rw.status().message());
+      std::printf("localize: migrated in %.1f s\n", MsSince(t_mig) / 1e3);
+      store = storage::MapStore::Open(db_path, {.read_only = true});
+    }
     if (store) {
       auto meta = store->Metadata();
       cached = meta && meta->count("bench_recipe") && meta->at("bench_recipe") == recipe &&

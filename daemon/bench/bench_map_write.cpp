@@ -18,6 +18,7 @@
 
 #include "daemon/bench/args.h"
 #include "daemon/bench/bench_command.h"
+#include "storage/blob_codec.h"
 #include "storage/map_store.h"
 
 namespace omninav::bench {
@@ -46,8 +47,10 @@ Status AddNodes(storage::MapStore& src, const std::vector<storage::NodeSummary>&
     auto node = src.GetNode(ids[static_cast<size_t>(i) % ids.size()].id);
     if (!node) return node.take_status();
     node->name = "";
-    bytes +=
-        static_cast<double>(node->features.size() * (128 * 4 + 32) + node->panorama_png.size());
+    // What the store writes: descriptors as uint8 where exact (schema v3), keypoints, thumbnail.
+    bytes += static_cast<double>(
+        storage::EncodeDescriptors(node->features.descriptors).bytes.size() +
+        node->features.size() * storage::kKeypointStrideBytes + node->panorama_png.size());
     std::vector<storage::EdgeRecord> edges;
     if (prev) {
       edges.push_back({0, prev, storage::kNewNodeId, 0.3, 0, 0, 0.3, false});

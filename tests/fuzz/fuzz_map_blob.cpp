@@ -23,7 +23,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       break;
     }
     case 1: {
-      auto d = DecodeDescriptors(blob, count, kDescriptorCols, "fuzz");
+      const int64_t value_bytes = (selector >> 2) % 3 == 0   ? kDescriptorU8
+                                  : (selector >> 2) % 3 == 1 ? kDescriptorF32
+                                                             : (selector >> 4);
+      auto d = DecodeDescriptors(blob, count, kDescriptorCols, value_bytes, "fuzz");
       if (d.ok() && d->rows != count) __builtin_trap();
       break;
     }

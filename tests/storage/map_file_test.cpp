@@ -26,6 +26,13 @@ void MakeMap(const std::string& path, int nodes = 8) {
     ASSERT_TRUE(store->AddNode(MakeNode(static_cast<uint32_t>(i), 60)).ok());
 }
 
+// A hand edit with the sqlite3 shell that bypasses the CHECK constraints.
+void HandEditPastChecks(const std::string& path, const std::string& sql) {
+  auto db = SqliteDb::Open(path, SQLITE_OPEN_READWRITE);
+  ASSERT_TRUE(db.ok());
+  ASSERT_TRUE(db->Exec("PRAGMA ignore_check_constraints = ON;" + sql).ok()) << sql;
+}
+
 // Opens `path` every way a user could (inspect, read-only, read-write, read-write with create)
 // and checks each fails with a message containing `needle` while the bytes stay the same.
 void ExpectRefusedUnchanged(const std::string& path, const std::string& needle) {
@@ -211,13 +218,9 @@ TEST(MapFile, CurrentVersionWithWrongTablesRefused) {
 TEST(MapFile, WrongSizeBlobsSmuggledPastTheChecksAreFound) {
   TempDir dir;
   MakeMap(dir.file("m.db"), 3);
-  {
-    auto db = SqliteDb::Open(dir.file("m.db"), SQLITE_OPEN_READWRITE);
-    // A hand edit that bypasses the CHECK constraints: 60 features, descriptors cut short.
-    ASSERT_TRUE(db->Exec("PRAGMA ignore_check_constraints = ON;"
-                         "UPDATE nodes SET descriptors = substr(descriptors, 1, 1000) WHERE id = 2")
-                    .ok());
-  }
+  // 60 features, descriptors cut short.
+  HandEditPastChecks(dir.file("m.db"),
+                     "UPDATE nodes SET descriptors = substr(descriptors, 1, 1000) WHERE id = 2");
   ExpectRefusedUnchanged(dir.file("m.db"), "node 2: blob sizes disagree");
   EXPECT_NE(InspectMapFile(dir.file("m.db"))
                 .status()
@@ -225,6 +228,25 @@ TEST(MapFile, WrongSizeBlobsSmuggledPastTheChecksAreFound) {
                 .find("descriptors 1000 bytes for 60 x 128"),
             std::string::npos);
   EXPECT_FALSE(InspectMapFile(dir.file("m.db"), IntegrityCheck::kFull).ok());
+}
+
+TEST(MapFile, DescriptorValueWidthThatDisagreesWithTheBlobIsFound) {
+  TempDir dir;
+  MakeMap(dir.file("m.db"), 3);
+  // Node 1's uint8 descriptors relabelled float32: read as floats they would be 4x too short.
+  HandEditPastChecks(dir.file("m.db"), "UPDATE nodes SET descriptor_value_bytes = 4 WHERE id = 1");
+  ExpectRefusedUnchanged(dir.file("m.db"), "node 1: blob sizes disagree");
+  HandEditPastChecks(dir.file("m.db"),
+                     "UPDATE nodes SET descriptor_value_bytes = 1 WHERE id = 1;"
+                     "UPDATE nodes SET descriptor_value_bytes = 2, descriptors = zeroblob(15360) "
+                     "WHERE id = 3");
+  ExpectRefusedUnchanged(dir.file("m.db"), "node 3: blob sizes disagree");
+  EXPECT_NE(InspectMapFile(dir.file("m.db"))
+                .status()
+                .message()
+                .find("descriptors 15360 bytes for 60 x 128 x 2 bytes"),
+            std::string::npos)
+      << InspectMapFile(dir.file("m.db")).status().message();
 }
 
 TEST(MapFile, NotARegularFile) {

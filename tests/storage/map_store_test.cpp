@@ -222,6 +222,30 @@ TEST(MapStore, ExportImportMovesAMapBetweenRobots) {
   EXPECT_EQ(*other->db().QueryText("PRAGMA journal_mode"), "wal");
 }
 
+TEST(MapStore, DescriptorsAreStoredAsUint8WhenExactAndAsFloat32Otherwise) {
+  TempDir dir;
+  MapStore store = OpenNew(dir.file("map.db"));
+  const NodeRecord sift = MakeNode(3, 40);
+  NodeRecord root = MakeNode(4, 40);  // RootSIFT-like: square roots, not integers
+  cv::sqrt(root.features.descriptors, root.features.descriptors);
+  const int64_t a = *store.AddNode(sift), b = *store.AddNode(root);
+  auto width = [&](int64_t id) {
+    return *store.db().QueryInt(
+        "SELECT descriptor_value_bytes * 1000000 + length(descriptors) "
+        "FROM nodes WHERE id = " +
+        std::to_string(id));
+  };
+  EXPECT_EQ(width(a), 1 * 1000000 + 40 * 128);
+  EXPECT_EQ(width(b), 4 * 1000000 + 40 * 128 * 4);
+  using Case = std::pair<int64_t, const NodeRecord*>;
+  for (const auto& [id, in] : {Case{a, &sift}, Case{b, &root}}) {
+    auto fs = store.GetFeatures(id);
+    ASSERT_TRUE(fs.ok()) << fs.status().ToString();
+    ASSERT_EQ(fs->descriptors.type(), CV_32F);
+    EXPECT_EQ(cv::norm(fs->descriptors, in->features.descriptors, cv::NORM_INF), 0.0) << id;
+  }
+}
+
 TEST(MapStore, MigratesVersion1FileAfterBackingItUp) {
   TempDir dir;
   const std::string path = dir.file("old.db");
