@@ -6,7 +6,8 @@ add_library(omninav_storage
   map_store.cpp
   schema.cpp
   sqlite_db.cpp
+  wal_checkpointer.cpp
 )
 target_include_directories(omninav_storage PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(omninav_storage PUBLIC omninav_base omninav_opencv_core PkgConfig::SQLITE3)
+target_link_libraries(omninav_storage PUBLIC omninav_base omninav_opencv_core PkgConfig::SQLITE3 Threads::Threads)
 omninav_target_defaults(omninav_storage)

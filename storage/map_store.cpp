@@ -107,7 +107,33 @@ Result<MapStore> MapStore::Open(const std::string& path, const MapStoreOptions& 
                                   std::to_string(kSchemaVersion) +
                                   " (intact), but VACUUM failed: " + s.message());
   }
+  if (!options.read_only && options.background_checkpoints) {
+    auto c = WalCheckpointer::Start(path, options.checkpoint_pages);
+    if (!c) return Status(c.status().code(), c.status().message());
+    store.checkpointer_ = std::move(*c);
+    store.checkpointer_->Attach(store.db_.get());
+  }
   return store;
+}
+
+MapStore::~MapStore() {
+  // The hook points at the checkpointer, which dies first (last member): unhook before.
+  if (checkpointer_ && db_.valid()) WalCheckpointer::Detach(db_.get());
+}
+
+MapStore& MapStore::operator=(MapStore&& o) {
+  if (this != &o) {
+    if (checkpointer_ && db_.valid()) WalCheckpointer::Detach(db_.get());
+    checkpointer_.reset();
+    for (SqliteStatement& st : cached_) st = SqliteStatement();
+    db_ = std::move(o.db_);
+    for (int i = 0; i < kNumCachedSql; ++i) cached_[i] = std::move(o.cached_[i]);
+    checkpointer_ = std::move(o.checkpointer_);
+    path_ = std::move(o.path_);
+    read_only_ = o.read_only_;
+    info_ = std::move(o.info_);
+  }
+  return *this;
 }
 
 Status MapStore::Configure() {

@@ -11,11 +11,13 @@
 // node removes its edges and index rows).
 //
 // Thread-safety: one thread owns a MapStore (the daemon's storage thread; tools own their own).
-// Other processes may read the same file concurrently (WAL).
+// Other processes may read the same file concurrently (WAL). A read-write MapStore runs one
+// internal thread of its own, the WAL checkpointer, which touches nothing but its own connection.
 #pragma once
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -25,6 +27,7 @@
 #include "storage/map_file.h"
 #include "storage/map_records.h"
 #include "storage/sqlite_db.h"
+#include "storage/wal_checkpointer.h"
 
 namespace omninav::storage {
 
@@ -32,6 +35,10 @@ struct MapStoreOptions {
   bool read_only = false;
   bool create_if_missing = false;
   IntegrityCheck check = IntegrityCheck::kQuick;
+  // Read-write opens: WAL checkpoints on a background thread (wal_checkpointer.h) instead of
+  // inside the commit that crosses the threshold; false = SQLite's automatic checkpoint.
+  bool background_checkpoints = true;
+  int checkpoint_pages = 1000;  // WAL pages that wake the checkpointer (SQLite's default too)
 };
 
 // In AddNode's edge list, stands for the id of the node being added.
@@ -42,7 +49,8 @@ class MapStore {
   static Result<MapStore> Open(const std::string& path, const MapStoreOptions& options = {});
 
   MapStore(MapStore&&) = default;
-  MapStore& operator=(MapStore&&) = default;
+  MapStore& operator=(MapStore&&);
+  ~MapStore();
 
   const std::string& path() const { return path_; }
   bool read_only() const { return read_only_; }
@@ -98,6 +106,8 @@ class MapStore {
   Status CheckIntegrity();
 
   SqliteDb& db() { return db_; }
+  // The background checkpointer, or nullptr (read-only, or background_checkpoints = false).
+  const WalCheckpointer* checkpointer() const { return checkpointer_.get(); }
 
  private:
   MapStore() = default;
@@ -113,6 +123,9 @@ class MapStore {
   MapFileInfo info_;
   SqliteDb db_;
   SqliteStatement cached_[kNumCachedSql];  // after db_: finalized first (close_v2 regardless)
+  // Last member: stopped (and its connection closed) before db_ closes, so db_ is the last
+  // connection and its close checkpoints the WAL completely and removes it.
+  std::unique_ptr<WalCheckpointer> checkpointer_;
 };
 
 }  // namespace omninav::storage

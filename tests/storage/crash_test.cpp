@@ -4,7 +4,8 @@
 // A forked child opens the map and adds nodes in a loop; after each AddNode returns OK it writes
 // the id to a pipe (one 8-byte write, atomic). The parent reads a random number of
 // acknowledgements, then spins a random few hundred microseconds (so the kill lands anywhere in
-// the next insert: binding, writing WAL frames, fsync, the commit) and sends SIGKILL. 50 rounds,
+// the next insert: binding, writing WAL frames, fsync, the commit, or the background WAL
+// checkpoint, which odd rounds run every 8 pages) and sends SIGKILL. 50 rounds,
 // each reopening the map the previous kill left behind (WAL recovery on open).
 #include <signal.h>
 #include <sys/wait.h>
@@ -27,7 +28,10 @@ using testing::MakeNode;
 using testing::TempDir;
 
 [[noreturn]] void ChildLoop(const std::string& path, int ack_fd, uint32_t seed) {
-  auto store = MapStore::Open(path, {.create_if_missing = true});
+  // Every other round checkpoints after every few commits, so kills also land in the middle of
+  // the background checkpointer copying the WAL into the file.
+  auto store =
+      MapStore::Open(path, {.create_if_missing = true, .checkpoint_pages = seed % 2 ? 8 : 1000});
   if (!store.ok()) {
     // Say why, so a failed round is diagnosable from the test log.
     std::fprintf(stderr, "crash test child: %s\n", store.status().ToString().c_str());
