@@ -314,6 +314,7 @@ int RunLocalize(const std::vector<std::string>& argv) {
   // (1) Open ready to localize (drop nothing from the page cache: a robot that just booted
   // would read cold; this is the warm figure, stated so).
   const auto t_open = Clock::now();
+  const double cpu_open = CpuMs();  // wall time on a loaded machine includes waiting for a core
   auto store = storage::MapStore::Open(
       db_path, {.read_only = true, .check = storage::IntegrityCheck::kDeferred});
   if (!store) return Fail(store.status().message());
@@ -336,6 +337,7 @@ int RunLocalize(const std::vector<std::string>& argv) {
   if (!loc) return Fail(loc.status().message());
   const double load_ms = MsSince(t_load);
   const double open_ms = MsSince(t_open);
+  const double open_cpu_ms = CpuMs() - cpu_open;
   // The deferred page walk, as the daemon runs it on its storage thread meanwhile.
   const auto t_walk = Clock::now();
   if (auto walk = storage::InspectMapFile(db_path, storage::IntegrityCheck::kQuick); !walk)
@@ -345,10 +347,10 @@ int RunLocalize(const std::vector<std::string>& argv) {
   if (!summaries) return Fail(summaries.status().message());
   auto meta = store->Metadata();
   std::printf(
-      "localize: %s: %zu nodes, %lld bytes; ready to localize in %.0f ms (inspect + open %.0f "
-      "ms, load index %.0f ms); deferred quick_check walk %.0f ms\n",
+      "localize: %s: %zu nodes, %lld bytes; ready to localize in %.0f ms, process cpu %.0f ms "
+      "(inspect + open %.0f ms, load index %.0f ms); deferred quick_check walk %.0f ms\n",
       db_path.c_str(), summaries->size(), static_cast<long long>(store->opened_info().size_bytes),
-      open_ms, inspect_open_ms, load_ms, quick_check_ms);
+      open_ms, open_cpu_ms, inspect_open_ms, load_ms, quick_check_ms);
 
   // (2) Queries. Their own generator: the same queries whether the map was built now or cached
   // (the build draws from `rng`), so runs before and after a change are comparable.
@@ -498,6 +500,7 @@ int RunLocalize(const std::vector<std::string>& argv) {
                         {"prefilter", *prefilter},
                         {"features_per_query", features_sum / nq},
                         {"open_ready_ms", open_ms},
+                        {"open_ready_cpu_ms", open_cpu_ms},
                         {"open_inspect_ms", inspect_open_ms},
                         {"deferred_quick_check_ms", quick_check_ms},
                         {"load_index_ms", load_ms},
