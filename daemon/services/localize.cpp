@@ -1,6 +1,7 @@
 #include "daemon/services/localize.h"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "daemon/services/observation.h"
@@ -55,9 +56,12 @@ sm::LocalizationInput LocalizeView(uint32_t request_id, const FeatureSet& cur,
   }
   if (!li.accepted && li.num_candidates >= 2) {
     const uint32_t a = li.candidates[0], b = li.candidates[1];
-    li.best_two_adjacent = std::any_of(edges.begin(), edges.end(), [&](const EdgeView& e) {
-      return (e.first == a && e.second == b) || (e.first == b && e.second == a);
-    });
+    const sm::Pose2 pa = nodes[c[0].i].map_pose, pb = nodes[c[1].i].map_pose;
+    li.best_two_adjacent =
+        std::hypot(pa.x_m - pb.x_m, pa.y_m - pb.y_m) <= options.same_place_m ||
+        std::any_of(edges.begin(), edges.end(), [&](const EdgeView& e) {
+          return (e.first == a && e.second == b) || (e.first == b && e.second == a);
+        });
   }
   return li;
 }

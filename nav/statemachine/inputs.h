@@ -74,8 +74,9 @@ struct LocalizationInput {
   uint8_t num_candidates = 0;  // when not accepted: the best nodes, best first
   std::array<uint32_t, kMaxCandidates> candidates{};
   float ratio = 0;  // r_second / r_best
-  // When not accepted: candidates[0] and candidates[1] are joined by an edge of the map (the
-  // robot is most likely between two neighbouring nodes that look alike, e.g. in a doorway).
+  // When not accepted: candidates[0] and candidates[1] are joined by an edge of the map or stored
+  // close together (the robot is most likely between two neighbouring nodes that look alike,
+  // e.g. in a doorway, or at a place the route passed twice).
   bool best_two_adjacent = false;
 };
 

@@ -35,12 +35,12 @@ TEST(ServicesLocalize, NoNodesOrTwinsAreNotAccepted) {
   EXPECT_FALSE(none.accepted);
   EXPECT_EQ(none.node, sm::kNoNode);
   // Two nodes with the same view: ambiguous (ratio 1), both listed.
-  const std::vector<NodeView> twins = {{1, {0, 0, 0}, &cur}, {2, {0, 0, 0}, &cur}};
+  const std::vector<NodeView> twins = {{1, {0, 0, 0}, &cur}, {2, {3, 0, 0}, &cur}};
   const sm::LocalizationInput amb = LocalizeView(2, cur, twins);
   EXPECT_FALSE(amb.accepted);
   EXPECT_NEAR(amb.ratio, 1.0f, 1e-6);
   EXPECT_EQ(amb.num_candidates, 2);
-  EXPECT_FALSE(amb.best_two_adjacent);  // no edges given
+  EXPECT_FALSE(amb.best_two_adjacent);  // no edges given, stored 3 m apart
 }
 
 TEST(ServicesLocalize, TellsWhetherAmbiguousTwinsAreNeighbours) {
@@ -48,11 +48,15 @@ TEST(ServicesLocalize, TellsWhetherAmbiguousTwinsAreNeighbours) {
   const FeatureSet cur = views.At(4.2, 2.0, 0.0);
   const FeatureSet far = views.At(1.0, 1.0, 0.0);
   const std::vector<NodeView> twins = {
-      {1, {0, 0, 0}, &cur}, {2, {0, 0, 0}, &cur}, {3, {1, 1, 0}, &far}};
+      {1, {0, 0, 0}, &cur}, {2, {2, 0, 0}, &cur}, {3, {1, 1, 0}, &far}};
   const std::vector<EdgeView> joined = {{3, 1}, {2, 1}};  // either direction counts
   const std::vector<EdgeView> apart = {{1, 3}, {3, 2}};   // both neighbours of 3, not each other
   EXPECT_TRUE(LocalizeView(1, cur, twins, joined).best_two_adjacent);
   EXPECT_FALSE(LocalizeView(2, cur, twins, apart).best_two_adjacent);
+  // Not joined, but stored 0.33 m apart (a place the route passed twice): one neighbourhood.
+  const std::vector<NodeView> close = {
+      {1, {0, 0, 0}, &cur}, {2, {0.3, 0.14, 0}, &cur}, {3, {1, 1, 0}, &far}};
+  EXPECT_TRUE(LocalizeView(4, cur, close, apart).best_two_adjacent);
   // An accepted answer is not ambiguous, whatever the edges.
   const std::vector<NodeView> distinct = {{1, {0, 0, 0}, &cur}, {3, {1, 1, 0}, &far}};
   const sm::LocalizationInput ok = LocalizeView(3, cur, distinct, std::vector<EdgeView>{{1, 3}});
