@@ -190,7 +190,8 @@ Result<FeatureSet> RoamRobot::CaptureFeatures(cv::Mat* panorama) {
   if (camera_down_) return Status(ENODEV, "omni camera: device gone");
   sim::SceneState scene;
   scene.light = light_;
-  scene.people = AllPeople();
+  scene.people = sim::SteppedAsideFrom(AllPeople(), {pose_.x_m, pose_.y_m}, opt_.robot_radius_m,
+                                       world_.people.radius_m);
   scene.noise_seed = opt_.seed * 1000003 + frame_++;
   if (Status s = omni_->Render(pose_, scene, raw_); !s.ok()) return s;
   if (Status s = unwrapper_->Unwrap(raw_, pano_); !s.ok()) return s;
@@ -207,7 +208,8 @@ Result<FeatureSet> RoamRobot::CaptureFeatures(cv::Mat* panorama) {
 Status RoamRobot::CaptureStereo(double pan_rad) {
   sim::SceneState scene;
   scene.light = light_;
-  scene.people = AllPeople();
+  scene.people = sim::SteppedAsideFrom(AllPeople(), {pose_.x_m, pose_.y_m}, opt_.robot_radius_m,
+                                       world_.people.radius_m);
   scene.noise_seed = opt_.seed * 2000003 + frame_++;
   if (Status s = stereo_->Render(pose_, pan_rad, scene, stereo_frame_); !s.ok()) return s;
   const auto& so = stereo_->options();

@@ -27,6 +27,7 @@
 #include "drivers/camera/frame_source.h"
 #include "drivers/sim/omni_renderer.h"
 #include "drivers/sim/people.h"
+#include "drivers/sim/robot_plant.h"
 #include "drivers/sim/stereo_renderer.h"
 #include "drivers/sim/world.h"
 #include "nav/obstacle/stereo_obstacles.h"
@@ -74,6 +75,8 @@ class SimSensors {
   Perception& p_;
   std::atomic<bool> stop_{false};
   bool stereo_enabled_ = true;
+  // The simulated robot's body, which the cameras never see a person inside (SteppedAsideFrom).
+  double robot_radius_m_ = sim::PlantOptions{}.robot_radius_m;
   Duration camera_period_, stereo_period_;
   Timestamp next_camera_{0}, next_stereo_{0};
   bool started_ = false;

@@ -61,6 +61,9 @@ class VisionWorker {
   uint64_t score_after_version_ = 0;
   sm::Pose2 score_from_;
   VisionStatus status_{};
+  // The node matched last, so a change of target is logged once with what it first saw (an
+  // integrator reading the journal sees which node the robot homes on and whether it matches).
+  uint32_t logged_target_ = sm::kNoNode;
 };
 
 }  // namespace omninav

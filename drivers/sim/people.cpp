@@ -12,6 +12,20 @@ constexpr double kAwayFromStartM = 1.5;
 constexpr int kTries = 60;
 }  // namespace
 
+std::vector<PersonState> SteppedAsideFrom(std::vector<PersonState> people, Vec2 robot,
+                                          double robot_radius_m, double person_radius_m) {
+  const double reach = robot_radius_m + person_radius_m;
+  for (PersonState& p : people) {
+    const double dx = p.position.x - robot.x, dy = p.position.y - robot.y;
+    const double d = std::hypot(dx, dy);
+    if (d >= reach) continue;
+    // Right on the robot's centre there is no "outward": step aside along +x (deterministic).
+    const double ux = d > 1e-9 ? dx / d : 1.0, uy = d > 1e-9 ? dy / d : 0.0;
+    p.position = {robot.x + ux * reach, robot.y + uy * reach};
+  }
+  return people;
+}
+
 PeopleSim::PeopleSim(const World& world, int count) : world_(world) {
   Init(count < 0 ? world.people.count : count, world.people.seed);
 }

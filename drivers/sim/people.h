@@ -19,6 +19,15 @@
 
 namespace omninav::sim {
 
+// What the robot's cameras see of `people` around a robot standing at `robot`: nobody inside the
+// robot's body. The walkers' schedules ignore the robot (so that they stay a pure function of
+// time, shared by every renderer), and one walking through the robot's place would put a camera
+// inside a person: a panorama of nothing but clothing that matches no stored view, which no real
+// robot sees (people step around a robot). Each person whose disc overlaps the robot's is moved
+// radially out until the discs touch. The plant's contact count still uses the unmoved positions.
+std::vector<PersonState> SteppedAsideFrom(std::vector<PersonState> people, Vec2 robot,
+                                          double robot_radius_m, double person_radius_m);
+
 class PeopleSim {
  public:
   // count < 0 means world.people.count; seed defaults to world.people.seed.

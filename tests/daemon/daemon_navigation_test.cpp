@@ -48,7 +48,14 @@ class DaemonNavigation : public ::testing::Test {
     std::ofstream(config_) << text;
   }
   void TearDown() override {
-    if (HasFailure()) std::printf("timeline of the last goal:\n%s", timeline_.c_str());
+    if (HasFailure()) {
+      std::printf("timeline of the last goal:\n%s", timeline_.c_str());
+      // The daemons' own log (every start appends): what vision stored and matched.
+      std::printf("omninavd log:\n");
+      std::fflush(stdout);
+      const std::string cmd = "tail -n 150 '" + dir_ + "/omninavd.log'";
+      (void)std::system(cmd.c_str());
+    }
     if (proc_.pid > 0) {
       ::kill(proc_.pid, SIGKILL);
       daemon_test::WaitExit(proc_.pid);
@@ -62,7 +69,7 @@ class DaemonNavigation : public ::testing::Test {
     NotifySocket notify(dir_ + "/notify" + std::to_string(starts_++));
     proc_ = daemon_test::Spawn({daemon_test::BuildDir() + "/bin/omninavd", "--config", config_,
                                 "--db", dir_ + "/map.db", "--world", world, "--socket", socket_},
-                               {{"NOTIFY_SOCKET", notify.path()}});
+                               {{"NOTIFY_SOCKET", notify.path()}}, -1, dir_ + "/omninavd.log");
     auto seen = notify.Until("READY=1");
     ASSERT_FALSE(seen.empty()) << daemon_test::ReadAll(proc_.out.get());
     auto c = Client::Connect(socket_);

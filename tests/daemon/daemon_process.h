@@ -35,10 +35,21 @@ struct Proc {
 };
 
 // fork/exec with extra environment; `listen_fd` >= 0 is passed as fd 3 with LISTEN_FDS=1.
+// With `log_path` the output goes to that file (appended) and `out` reads it from its start: a
+// long-running daemon then never blocks on a full pipe nobody reads, and a failing test can
+// print what the daemon said. Without it, `out` is a pipe (read it, or keep the output short).
 inline Proc Spawn(const std::vector<std::string>& argv,
-                  const std::map<std::string, std::string>& env, int listen_fd = -1) {
-  int pipefd[2];
-  EXPECT_EQ(::pipe2(pipefd, O_CLOEXEC), 0);
+                  const std::map<std::string, std::string>& env, int listen_fd = -1,
+                  const std::string& log_path = "") {
+  int pipefd[2] = {-1, -1};
+  if (log_path.empty()) {
+    EXPECT_EQ(::pipe2(pipefd, O_CLOEXEC), 0);
+  } else {
+    pipefd[1] = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    pipefd[0] = ::open(log_path.c_str(), O_RDONLY | O_CLOEXEC);
+    EXPECT_GE(pipefd[0], 0) << log_path;
+    EXPECT_GE(pipefd[1], 0) << log_path;
+  }
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::dup2(pipefd[1], 1);

@@ -164,6 +164,26 @@ TEST(PeopleSimTest, DeterministicAndCollisionFree) {
   EXPECT_EQ(c.At(100)[0].position, a.At(100)[0].position);
 }
 
+// A walker whose schedule takes it through the robot's place is seen touching the robot, not
+// around the cameras; people clear of the robot are left where they are.
+TEST(PeopleSimTest, PeopleOverlappingTheRobotAreSeenSteppedAside) {
+  const Vec2 robot{2.0, 1.0};
+  const std::vector<PersonState> in = {
+      {{2.1, 1.0}, 0}, {{2.0, 1.0}, 1}, {{2.0, 0.7}, 2}, {{3.0, 1.0}, 3}, {{2.47, 1.0}, 4}};
+  const std::vector<PersonState> out = SteppedAsideFrom(in, robot, 0.25, 0.22);
+  ASSERT_EQ(out.size(), in.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].id, in[i].id);
+    EXPECT_GE(Norm(out[i].position - robot), 0.47 - 1e-9) << "person " << i;
+  }
+  EXPECT_NEAR(out[0].position.x, 2.47, 1e-9);  // radially out, same side
+  EXPECT_NEAR(out[0].position.y, 1.0, 1e-9);
+  EXPECT_NEAR(out[1].position.x, 2.47, 1e-9);  // on the centre: +x
+  EXPECT_NEAR(out[2].position.y, 0.53, 1e-9);
+  EXPECT_EQ(out[3].position, in[3].position);  // clear: untouched
+  EXPECT_EQ(out[4].position, in[4].position);  // just touching: untouched
+}
+
 TEST(StereoRendererTest, DepthMatchesAWallAndIsDeterministic) {
   const World w = PictureRoom();
   StereoOptions o;
