@@ -86,8 +86,8 @@ void VisionWorker::Process(const Frame& frame) {
       p_.visual.write(services::ToVisualInput(o, target, frame.stamp));
       status_.matches = o.positive;
       if (target != logged_target_) {
-        OMNI_INFO(kLog, "matching node %u (%zu stored features): %d positive of %zu current", target,
-                  n->features.size(), o.positive, cur->size());
+        OMNI_INFO(kLog, "matching node %u (%zu stored features): %d positive of %zu current",
+                  target, n->features.size(), o.positive, cur->size());
         logged_target_ = target;
       }
     }
