@@ -45,9 +45,9 @@ class SimSensors::Camera final : public FrameSource {
     sim::SceneState scene;
     light_ = s_.LightAt(r.t);
     scene.light = light_;
-    scene.people = sim::SteppedAsideFrom(people_.At(ToSeconds(r.t - s_.t0_)),
-                                         {r.pose.x_m, r.pose.y_m}, s_.robot_radius_m_,
-                                         s_.world_.people.radius_m);
+    scene.people =
+        sim::SteppedAsideFrom(people_.At(ToSeconds(r.t - s_.t0_)), {r.pose.x_m, r.pose.y_m},
+                              s_.robot_radius_m_, s_.world_.people.radius_m);
     scene.noise_seed = s_.config_.sim.seed * 1000003 + taken_;
     out.stamp = r.t;
     out.sequence = taken_;
@@ -181,9 +181,9 @@ void SimSensors::RunStereo() {
     const SensorSlot& r = stereo_slot_;
     sim::SceneState scene;
     scene.light = LightAt(r.t);
-    scene.people = sim::SteppedAsideFrom(stereo_people_->At(ToSeconds(r.t - t0_)),
-                                         {r.pose.x_m, r.pose.y_m}, robot_radius_m_,
-                                         world_.people.radius_m);
+    scene.people =
+        sim::SteppedAsideFrom(stereo_people_->At(ToSeconds(r.t - t0_)), {r.pose.x_m, r.pose.y_m},
+                              robot_radius_m_, world_.people.radius_m);
     scene.noise_seed = config_.sim.seed * 2000003 + taken;
     Status s = stereo_->Render(r.pose, r.pan_rad, scene, stereo_frame_);
     if (s.ok()) {
