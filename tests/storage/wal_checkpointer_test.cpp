@@ -38,8 +38,12 @@ TEST(WalCheckpointer, CheckpointsInTheBackgroundAndKeepsTheWalBounded) {
     for (int i = 0; i < 100; ++i)
       ASSERT_TRUE(store->AddNode(MakeNode(static_cast<uint32_t>(i), 200)).ok());
     ASSERT_TRUE(WaitForCheckpoints(*store, 1)) << "no background checkpoint ran";
-    // The checkpointed pages reached the database file while the map is open.
-    EXPECT_GT(std::filesystem::file_size(path), 2u << 20);
+    // The checkpointed pages reached the database file while the map is open. The first
+    // checkpoint copies the frames committed when it starts: at least the 1000-page threshold,
+    // ~60 nodes' blobs (about 2 MB of distinct pages, depending on how many more commits landed
+    // before the thread ran: 2.0 MB in a CI run under load). 1 MB is a fraction of that and
+    // hundreds of times the empty schema's few pages, so a checkpoint that copied nothing fails.
+    EXPECT_GT(std::filesystem::file_size(path), 1u << 20);
     for (int i = 100; i < kNodes; ++i)
       ASSERT_TRUE(store->AddNode(MakeNode(static_cast<uint32_t>(i), 200)).ok());
     EXPECT_TRUE(store->checkpointer()->last_error().ok());
