@@ -41,19 +41,19 @@ struct Proc {
 inline Proc Spawn(const std::vector<std::string>& argv,
                   const std::map<std::string, std::string>& env, int listen_fd = -1,
                   const std::string& log_path = "") {
-  int pipefd[2] = {-1, -1};
+  int out_fds[2] = {-1, -1};  // {read end, the child's stdout/stderr}: a pipe or the log file
   if (log_path.empty()) {
-    EXPECT_EQ(::pipe2(pipefd, O_CLOEXEC), 0);
+    EXPECT_EQ(::pipe2(out_fds, O_CLOEXEC), 0);
   } else {
-    pipefd[1] = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    pipefd[0] = ::open(log_path.c_str(), O_RDONLY | O_CLOEXEC);
-    EXPECT_GE(pipefd[0], 0) << log_path;
-    EXPECT_GE(pipefd[1], 0) << log_path;
+    out_fds[1] = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    out_fds[0] = ::open(log_path.c_str(), O_RDONLY | O_CLOEXEC);
+    EXPECT_GE(out_fds[0], 0) << log_path;
+    EXPECT_GE(out_fds[1], 0) << log_path;
   }
   const pid_t pid = ::fork();
   if (pid == 0) {
-    ::dup2(pipefd[1], 1);
-    ::dup2(pipefd[1], 2);
+    ::dup2(out_fds[1], 1);
+    ::dup2(out_fds[1], 2);
     for (const auto& [k, v] : env) ::setenv(k.c_str(), v.c_str(), 1);
     if (listen_fd >= 0) {
       if (listen_fd == 3) {
@@ -70,10 +70,10 @@ inline Proc Spawn(const std::vector<std::string>& argv,
     ::execv(args[0], args.data());
     ::_exit(127);
   }
-  ::close(pipefd[1]);
+  ::close(out_fds[1]);
   Proc p;
   p.pid = pid;
-  p.out.reset(pipefd[0]);
+  p.out.reset(out_fds[0]);
   return p;
 }
 
