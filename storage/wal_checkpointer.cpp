@@ -7,27 +7,26 @@ Result<std::unique_ptr<WalCheckpointer>> WalCheckpointer::Start(const std::strin
   std::unique_ptr<WalCheckpointer> c(new WalCheckpointer());
   c->path_ = path;
   c->threshold_pages_ = threshold_pages > 0 ? threshold_pages : 1000;
-  const int rc = sqlite3_open_v2(path.c_str(), &c->db_, SQLITE_OPEN_READWRITE, nullptr);
-  if (rc != SQLITE_OK) {
+  // The error message is read before the half-opened connection is closed.
+  auto fail = [&](int rc) {
     Status s(EIO, path + ": checkpoint connection: " +
                       (c->db_ ? sqlite3_errmsg(c->db_) : sqlite3_errstr(rc)));
     sqlite3_close_v2(c->db_);
     c->db_ = nullptr;
     return s;
-  }
+  };
+  const int rc = sqlite3_open_v2(path.c_str(), &c->db_, SQLITE_OPEN_READWRITE, nullptr);
+  if (rc != SQLITE_OK) return fail(rc);
   // Its own closing must not checkpoint-and-delete the WAL under the writer's feet: the writer's
   // connection is the last to close and does that.
   sqlite3_wal_autocheckpoint(c->db_, 0);
   sqlite3_busy_timeout(c->db_, 100);
   // A connection learns that the file is in WAL mode on its first read; until then a checkpoint
   // on it is a no-op that reports success.
-  if (sqlite3_exec(c->db_, "SELECT count(*) FROM sqlite_schema", nullptr, nullptr, nullptr) !=
-      SQLITE_OK) {
-    Status s(EIO, path + ": checkpoint connection: " + sqlite3_errmsg(c->db_));
-    sqlite3_close_v2(c->db_);
-    c->db_ = nullptr;
-    return s;
-  }
+  if (const int read_rc =
+          sqlite3_exec(c->db_, "SELECT count(*) FROM sqlite_schema", nullptr, nullptr, nullptr);
+      read_rc != SQLITE_OK)
+    return fail(read_rc);
   c->thread_ = std::thread([p = c.get()] { p->Run(); });
   return c;
 }
