@@ -1,5 +1,5 @@
 // `omninav-bench roam --world FILE [--targets N] [--people N] [--lighting day|night|cycle]
-//  [--seed S] [--nodes N] [--json FILE] [--out DIR] [--db FILE] [--quiet]`
+//  [--seed S] [--nodes N] [--light-period S] [--json FILE] [--out DIR] [--db FILE] [--quiet]`
 //
 // Teach-and-roam, headless and deterministic: teaches the world's route (one node per route
 // point, revisits within 0.3 m deduplicated, each node validated with the Eq. 3 score), then
@@ -13,6 +13,8 @@
 // roam_map.png (floor plan, nodes, every trajectory), roam_phases.png, roam_errors.png and
 // roam_targets.csv.
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -37,7 +39,8 @@ double Percentile(std::vector<double> v, double q) {
 
 int RunRoam(const std::vector<std::string>& argv) {
   auto args = Args::Parse(
-      argv, {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out", "db"},
+      argv, {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out", "db",
+             "light-period"},
       {"quiet", "verbose"});
   if (!args.ok()) {
     std::fprintf(stderr, "roam: %s\n", args.status().message().c_str());
@@ -46,7 +49,8 @@ int RunRoam(const std::vector<std::string>& argv) {
   if (!args->has("world")) {
     std::fprintf(stderr,
                  "usage: omninav-bench roam --world FILE [--targets N] [--people N] "
-                 "[--lighting day|night|cycle] [--seed S] [--nodes N] [--json FILE] [--out DIR] "
+                 "[--lighting day|night|cycle] [--seed S] [--nodes N] [--light-period S] "
+                 "[--json FILE] [--out DIR] "
                  "[--db FILE] [--quiet]\n");
     return 2;
   }
@@ -70,6 +74,16 @@ int RunRoam(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "roam: --lighting must be day, night or cycle, not \"%s\"\n",
                  lighting.c_str());
     return 2;
+  }
+  if (args->has("light-period")) {  // day <-> night every S simulated seconds (cycle)
+    const std::string text = args->str("light-period");
+    char* end = nullptr;
+    const double period = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || *end != '\0' || !(period > 0) || !std::isfinite(period)) {
+      std::fprintf(stderr, "roam: --light-period takes seconds > 0, not \"%s\"\n", text.c_str());
+      return 2;
+    }
+    mo.light_period_s = period;
   }
   mo.targets = static_cast<int>(*targets);
   mo.seed = static_cast<uint64_t>(*seed);

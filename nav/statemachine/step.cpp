@@ -204,6 +204,7 @@ class Stepper {
   double ClearDistance(Twist t) const;
   // Scales v by the grid's clearance along the (v, w) arc.
   Twist ConstrainByGrid(Twist t);
+  Twist BendAwayFromContour(Twist contour_cmd) const;
 
   void Finish(Twist cmd, const State& prev);
 
@@ -784,7 +785,27 @@ Twist Stepper::RunObstacleAvoidance(const Target& t) {
   }
   const Twist cmd =
       obstacle::ContourFollowCommand(in_.obstacles, in_.odom.pose, s().avoid_side, p_.contour);
-  return ConstrainByGrid(cmd);
+  return ConstrainByGrid(BendAwayFromContour(cmd));
+}
+
+Twist Stepper::BendAwayFromContour(Twist cmd) const {
+  // The follower looks for a blocked front in a +-35 deg sector; a contour met at 40-60 deg (a
+  // wall the robot heads into at the follow distance, the inside of a corner) is outside it, so
+  // the follower says "straight on" while the body's sweep along that arc meets the contour, and
+  // ConstrainByGrid only scales the speed down, cycle by cycle, to zero: the robot crept into the
+  // stop distance and stood there until the approach's watchdog (seen in the kill -9 fault run
+  // and the roam). Instead bend the arc away from the followed side, the least that frees the
+  // sweep for the follower's slow-down distance, and turn on the spot if no arc does.
+  if (cmd.v_mps <= 0 || ClearDistance(cmd) >= p_.contour.front_slow_m) return cmd;
+  const double away = out_.state.avoid_side >= 0 ? -1.0 : 1.0;
+  constexpr double kStepRadps = 0.1;
+  const double w_limit = away * p_.contour.max_turn_radps;
+  for (double w = cmd.w_radps + away * kStepRadps; away * (w - w_limit) <= 1e-9;
+       w += away * kStepRadps) {
+    Twist bent{cmd.v_mps, w};
+    if (ClearDistance(bent) >= p_.contour.front_slow_m) return bent;
+  }
+  return Twist{0.0, w_limit};
 }
 
 Twist Stepper::RunPoseStabilization(const Target& t) {

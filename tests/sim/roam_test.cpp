@@ -28,6 +28,7 @@ struct RoamRun {
   std::vector<TrajPoint> trajectory;
   std::vector<PhaseSample> phases;
   int collisions = -1, people_contacts = -1, people_touches = -1;
+  std::string contact_log;  // one line per contact: time, place, speeds, phase
   double cpu_split_s = 0, cpu_vision_s = 0, cpu_can_s = 0;  // RoamMission's CPU split
   double process_cpu_s = 0;                                 // the whole RunOnce
 };
@@ -64,6 +65,16 @@ RoamRun RunOnce(uint64_t seed, int targets, int max_nodes = -1) {
   run.collisions = (*m)->robot().collisions();
   run.people_contacts = (*m)->robot().people_contacts();
   run.people_touches = (*m)->robot().people_touches();
+  for (const auto& c : (*m)->robot().contacts()) {  // shown when a contact check fails
+    std::string phase;
+    for (const PhaseSample& p : run.phases)
+      if (p.t_s <= c.t_s) phase = p.phase;
+    char line[200];
+    std::snprintf(line, sizeof line, "  %s at %.2f s, robot (%.2f, %.2f) %.2f m/s, %.2f toward, %s\n",
+                  c.person ? "person" : "wall", c.t_s, c.x_m, c.y_m, c.robot_speed_mps,
+                  c.toward_mps, phase.c_str());
+    run.contact_log += line;
+  }
   const RoamMission& rm = **m;
   run.cpu_vision_s = rm.cpu_vision_s;
   run.cpu_can_s = rm.cpu_can_s;
@@ -76,8 +87,8 @@ TEST(SimRoam, ReachesTargetsAndIsDeterministic) {
   const RoamRun a = RunOnce(kSeed, kTargets);
   const RoamRun b = RunOnce(kSeed, kTargets);
   EXPECT_EQ(a.nodes, 6u);  // small.json: 6 route points, none revisited
-  EXPECT_EQ(a.collisions, 0);
-  EXPECT_EQ(a.people_contacts, 0);  // contacts the robot caused (walkers bumping it are apart)
+  EXPECT_EQ(a.collisions, 0) << a.contact_log;
+  EXPECT_EQ(a.people_contacts, 0) << a.contact_log;  // robot-caused (walkers bumping it are apart)
   ASSERT_EQ(a.results.size(), static_cast<size_t>(kTargets));
   for (const TargetResult& r : a.results) {
     std::printf("target %d node %u: %s, %.1f cm, %.1f deg, %.1f-%.1f s, %d relocalizations\n",

@@ -3,6 +3,7 @@
 // hysteresis and final heading, homing failure -> relocalize and replan, stale camera/grid.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "tests/nav/statemachine/harness.h"
@@ -153,6 +154,54 @@ TEST(PhasesTest, ContourFollowingIsBoundedInTime) {
   h.ClearGrid();  // the obstacle is gone behind us
   h.Steps(3);
   EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+}
+
+// Following a contour at the follow distance but heading into it (its nearest point 45 deg off
+// the nose on the followed side, outside the follower's front sector): the robot must turn away
+// from it, not creep straight on while the grid's sweep scales its speed down to zero (the
+// stall of the kill -9 fault run). A contour abeam at the same distance is followed straight on.
+TEST(PhasesTest, ContourFollowingTurnsAwayFromAContourItHeadsInto) {
+  for (const bool heading_into : {true, false}) {
+    Harness h;
+    h.ToObstacleAvoidance();
+    const int side = h.s.avoid_side;
+    ASSERT_NE(side, 0);
+    h.ClearGrid();
+    auto& g = h.in.obstacles;
+    auto mark = [&](double x, double y) {
+      const int ix = static_cast<int>(std::floor((x - g.origin_x_m) / g.cell_m));
+      const int iy = static_cast<int>(std::floor((y - g.origin_y_m) / g.cell_m));
+      if (!g.occupied(ix, iy)) g.set(ix, iy, true), ++g.occupied_count;
+    };
+    const double c = 0.5 / std::sqrt(2.0);
+    for (double t = -0.8; t <= 0.8; t += 0.02) {
+      if (heading_into) {
+        mark(c + t / std::sqrt(2.0), side * (c - t / std::sqrt(2.0)));  // nearest (c, c): 45 deg
+      } else {
+        mark(t, side * 0.5);  // abeam, parallel to the heading
+      }
+    }
+    for (int i = 0; i < 40; ++i) {  // 2 s: past the acceleration limits' ramps
+      h.Step();
+      ASSERT_EQ(h.s.phase, Phase::kObstacleAvoidance);
+      if (i < 30) continue;
+      if (heading_into) {
+        // Turning away from the contour, either on an arc whose sweep is free for the slow-down
+        // distance at a useful speed, or on the spot (before: v 0.003 m/s, w 0.009 rad/s,
+        // the sweep meeting the contour 0.41 m ahead and scaling the speed to nothing).
+        const double v = h.out.wheels.v_mps, w = h.out.wheels.w_radps;
+        EXPECT_LT(side * w, 0) << "cycle " << i;
+        const bool arc_away = v >= 0.03 && obstacle::DistanceAlongArc(
+                                               g, h.in.odom.pose, v, w, h.p.corridor_half_width_m(),
+                                               h.p.contour.front_slow_m) == obstacle::kNoObstacle;
+        const bool spot_turn = v == 0 && std::fabs(w) >= 0.3;
+        EXPECT_TRUE(arc_away || spot_turn) << "cycle " << i << " v " << v << " w " << w;
+      } else {
+        EXPECT_GT(h.out.wheels.v_mps, 0.1) << "cycle " << i;
+        EXPECT_LT(std::fabs(h.out.wheels.w_radps), 0.2) << "cycle " << i;
+      }
+    }
+  }
 }
 
 // Cycling between general positioning and contour following without getting nearer the target
