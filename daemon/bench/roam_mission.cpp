@@ -148,12 +148,16 @@ void RoamMission::RecordPhase() {
     phases_.push_back({robot_->sim_seconds(), p});
     if (verbose && log) {
       const auto tp = robot_->true_pose();
-      char line[200];
+      // The map pose the state machine believes next to the true one: where they part is
+      // where odometry or a pin went wrong.
+      const sm::Pose2 mp = sm::MapPose(state_, in_.odom.pose);
+      char line[260];
       std::snprintf(line, sizeof line,
-                    "    %8.2f s  %-32s %-20s true (%.2f, %.2f, %.0f deg) matches %d err %.3f",
+                    "    %8.2f s  %-32s %-20s true (%.2f, %.2f, %.0f deg) map (%.2f, %.2f, %.0f deg) "
+                    "matches %d err %.3f",
                     robot_->sim_seconds(), p.c_str(), sm::ReasonName(state_.reason), tp.x_m, tp.y_m,
-                    tp.heading_rad * 180 / M_PI, in_.visual.positive_matches,
-                    double{in_.visual.homing_error});
+                    tp.heading_rad * 180 / M_PI, mp.x_m, mp.y_m, mp.theta_rad * 180 / M_PI,
+                    in_.visual.positive_matches, double{in_.visual.homing_error});
       log(line);
     }
   }
