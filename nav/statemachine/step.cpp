@@ -514,8 +514,19 @@ void Stepper::LegDone(const Target& t) {
     RelocalizeKeepingGoal();
     return;
   }
-  // Homing put the robot on the node: absorb the odometry drift into the correction.
-  const double theta = t.has_heading && s().final_align ? t.pose.theta_rad : Map().theta_rad;
+  // Homing put the robot on the node: absorb the odometry drift into the correction, the
+  // heading's too. The panoramas' relative rotation, measured on the node where there is no
+  // parallax, is the heading's best measure; keeping the odometry heading at nodes passed
+  // through carried a localization's heading error (18 deg from a view 0.8 m off the node, in the
+  // kill -9 fault run) along the whole route, and 3 m later homing that truly arrived was
+  // refused as disagreeing with odometry by 0.7 m.
+  const VisualInput& v = in_.visual;
+  double theta = Map().theta_rad;
+  if (v.rotation_valid && v.node == t.node) {
+    theta = WrapAngle(t.pose.theta_rad + double{v.rotation_rad});
+  } else if (t.has_heading && s().final_align) {
+    theta = t.pose.theta_rad;
+  }
   Pin(t.pose.x_m, t.pose.y_m, theta);
   s().current_node = t.node;
   Log(Event::kLegDone, Reason::kNone, t.node);

@@ -404,11 +404,38 @@ TEST(PhasesTest, FinalHeadingAlignmentThenGoalReached) {
   EXPECT_EQ(h.s.reason, Reason::kGoalReached);
   EXPECT_EQ(h.s.current_node, 2u);
   EXPECT_NE(h.LastEvent(Event::kGoalReached), nullptr);
-  // Arrival pins the map pose to the node: odometry drift is absorbed.
+  // Arrival pins the map pose to the node: odometry drift is absorbed. The heading is the
+  // measured one: 0.01 rad left of the stored heading (inside the tolerance).
   const Pose2 m = MapPose(h.s, h.in.odom.pose);
   EXPECT_NEAR(m.x_m, 2.0, 1e-9);
   EXPECT_NEAR(m.y_m, 0.0, 1e-9);
-  EXPECT_NEAR(m.theta_rad, 0.0, 1e-9);
+  EXPECT_NEAR(m.theta_rad, 0.01, 1e-6);
+}
+
+// A node passed through (no stored heading to align to) still measures the heading: the pin
+// takes the panoramas' rotation, not the odometry heading, which carries whatever error the
+// last localization or pin left in it.
+TEST(PhasesTest, PassingANodePinsTheHeadingHomingMeasured) {
+  Harness h;
+  h.ToGeneralPositioningOnTwoLegs();
+  h.in.odom.pose = Pose2{2.0, 0.0, 0.3};  // odometry: 0.3 rad left of the node's heading
+  h.SeeNode(2, 80, 0.0);
+  h.in.visual.rotation_valid = true;
+  h.in.visual.rotation_rad = -0.05f;  // the camera: 0.05 rad right of it
+  h.Steps(1 + h.p.homing_done_hold_cycles);
+  ASSERT_EQ(h.s.leg_index, 1);
+  Pose2 m = MapPose(h.s, h.in.odom.pose);
+  EXPECT_NEAR(m.x_m, 2.0, 1e-9);
+  EXPECT_NEAR(m.theta_rad, -0.05, 1e-6);
+  // Without a rotation estimate the odometry heading is kept.
+  Harness g;
+  g.ToGeneralPositioningOnTwoLegs();
+  g.in.odom.pose = Pose2{2.0, 0.0, 0.3};
+  g.SeeNode(2, 80, 0.0);
+  g.Steps(1 + g.p.homing_done_hold_cycles);
+  ASSERT_EQ(g.s.leg_index, 1);
+  m = MapPose(g.s, g.in.odom.pose);
+  EXPECT_NEAR(m.theta_rad, 0.3, 1e-6);
 }
 
 TEST(PhasesTest, TwoLegsRunInSequence) {
