@@ -49,6 +49,8 @@ Status Params::Validate() const {
   OMNI_REQUIRE(Positive(robot_radius_m), "robot_radius_m");
   OMNI_REQUIRE(NonNegative(corridor_margin_m), "corridor_margin_m");
   OMNI_REQUIRE(Positive(obstacle_lookahead_m), "obstacle_lookahead_m");
+  OMNI_REQUIRE(Positive(pin_heading_max_correction_rad) && pin_heading_max_correction_rad <= M_PI,
+               "pin_heading_max_correction_rad");
   OMNI_REQUIRE(Positive(obstacle_stop_distance_m), "obstacle_stop_distance_m");
   OMNI_REQUIRE(obstacle_slow_distance_m > obstacle_stop_distance_m, "obstacle_slow_distance_m");
   OMNI_REQUIRE(avoid_trigger_distance_m > obstacle_stop_distance_m &&

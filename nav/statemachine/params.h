@@ -74,6 +74,11 @@ struct Params {
   // (visual switch off), then homing starts again there; a second refusal is a homing failure.
   double homing_odometry_check_m = 0.5;
   double homing_odometry_check_per_m = 0.1;
+  // A node's pin takes the heading homing measured there (the panoramas' rotation) unless it
+  // disagrees with the map heading by more than this: then the view is the likelier one to be
+  // wrong (a corridor's few, symmetric features: a final alignment was seen 56 deg off), and the
+  // map heading is kept. Localization from 0.8 m off a node left the map heading 18-25 deg off.
+  double pin_heading_max_correction_rad = 0.6;
   int homing_min_matches = 20;         // fewer positive matches count as "lost"
   double homing_fail_timeout_s = 5.0;  // lost this long (or camera stale this long): failure
   double homing_timeout_s = 60.0;      // not converged by then: failure

@@ -522,8 +522,9 @@ void Stepper::LegDone(const Target& t) {
   // refused as disagreeing with odometry by 0.7 m.
   const VisualInput& v = in_.visual;
   double theta = Map().theta_rad;
+  const double seen = WrapAngle(t.pose.theta_rad + double{v.rotation_rad});
   if (v.rotation_valid && v.node == t.node) {
-    theta = WrapAngle(t.pose.theta_rad + double{v.rotation_rad});
+    if (std::fabs(WrapAngle(seen - theta)) <= p_.pin_heading_max_correction_rad) theta = seen;
   } else if (t.has_heading && s().final_align) {
     theta = t.pose.theta_rad;
   }
@@ -836,8 +837,14 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   s().lost_s = 0;
 
   if (s().final_align) {
-    const double err = v.rotation_valid ? WrapAngle(-double{v.rotation_rad})
-                                        : WrapAngle(t.pose.theta_rad - Map().theta_rad);
+    // The view's rotation is the measure, unless it disagrees with the map heading by more than
+    // a pin may correct (see LegDone): then the map heading is the likelier one.
+    const double map_err = WrapAngle(t.pose.theta_rad - Map().theta_rad);
+    const double view_err = WrapAngle(-double{v.rotation_rad});
+    const bool view_ok =
+        v.rotation_valid && std::fabs(WrapAngle(view_err - map_err)) <=
+                                p_.pin_heading_max_correction_rad;
+    const double err = view_ok ? view_err : map_err;
     if (std::fabs(err) <= p_.final_heading_tolerance_rad) {
       if (++s().hold_cycles >= p_.final_align_hold_cycles) LegDone(t);
       return {};

@@ -412,6 +412,21 @@ TEST(PhasesTest, FinalHeadingAlignmentThenGoalReached) {
   EXPECT_NEAR(m.theta_rad, 0.01, 1e-6);
 }
 
+// A view whose rotation disagrees with the map heading by more than a pin may correct (a
+// corridor's symmetric features) does not turn the robot away from it: the map heading decides.
+TEST(PhasesTest, FinalAlignmentDoesNotFollowAViewFarFromTheMapHeading) {
+  Harness h;
+  h.ToPoseStabilization();
+  h.SeeNode(2, 80, 0.0);
+  h.Steps(h.p.homing_done_hold_cycles);
+  ASSERT_TRUE(h.s.final_align);
+  h.in.visual.rotation_valid = true;
+  h.in.visual.rotation_rad = static_cast<float>(2.0 * h.p.pin_heading_max_correction_rad);
+  h.Steps(h.p.final_align_hold_cycles + 1);
+  EXPECT_EQ(h.s.reason, Reason::kGoalReached);  // on the stored heading by the map: done
+  EXPECT_NEAR(MapPose(h.s, h.in.odom.pose).theta_rad, 0.0, 1e-6);
+}
+
 // A node passed through (no stored heading to align to) still measures the heading: the pin
 // takes the panoramas' rotation, not the odometry heading, which carries whatever error the
 // last localization or pin left in it.
@@ -427,6 +442,17 @@ TEST(PhasesTest, PassingANodePinsTheHeadingHomingMeasured) {
   Pose2 m = MapPose(h.s, h.in.odom.pose);
   EXPECT_NEAR(m.x_m, 2.0, 1e-9);
   EXPECT_NEAR(m.theta_rad, -0.05, 1e-6);
+  // A view that disagrees with the map heading by more than pin_heading_max_correction_rad is
+  // the likelier one to be wrong: the map heading is kept.
+  Harness f;
+  f.ToGeneralPositioningOnTwoLegs();
+  f.in.odom.pose = Pose2{2.0, 0.0, 0.3};
+  f.SeeNode(2, 80, 0.0);
+  f.in.visual.rotation_valid = true;
+  f.in.visual.rotation_rad = static_cast<float>(0.3 - 1.5 * f.p.pin_heading_max_correction_rad);
+  f.Steps(1 + f.p.homing_done_hold_cycles);
+  ASSERT_EQ(f.s.leg_index, 1);
+  EXPECT_NEAR(MapPose(f.s, f.in.odom.pose).theta_rad, 0.3, 1e-6);
   // Without a rotation estimate the odometry heading is kept.
   Harness g;
   g.ToGeneralPositioningOnTwoLegs();
