@@ -1,6 +1,7 @@
 #include "daemon/services/node_storage.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -8,7 +9,7 @@
 namespace omninav::services {
 
 Result<uint32_t> StoreNode(storage::MapStore& store, const sm::Effect& e,
-                           const NodeCapture& capture) {
+                           const NodeCapture& capture, const StoreNodeOptions& options) {
   // A node must be able to pass Eq. 3's match floor one day; a view with fewer features than that
   // (the camera in the dark, a bare wall, a person over the lens) would only ever mislead
   // localization, so it is refused and nothing is written.
@@ -28,6 +29,24 @@ Result<uint32_t> StoreNode(storage::MapStore& store, const sm::Effect& e,
     er.from_node = e.node;
     er.to_node = storage::kNewNodeId;
     edges.push_back(er);
+  }
+  // Nearby nodes this view also sees (see StoreNodeOptions). A failed look-up only loses links,
+  // never the node: the previous node's edge keeps the graph connected.
+  if (options.link_radius_m > 0) {
+    auto nodes = store.ListNodes();
+    if (nodes.ok()) {
+      for (const storage::NodeSummary& ns : *nodes) {
+        if (ns.id == static_cast<int64_t>(e.node)) continue;
+        if (std::hypot(ns.pose.x_m - e.pose.x_m, ns.pose.y_m - e.pose.y_m) > options.link_radius_m)
+          continue;
+        auto f = store.GetFeatures(ns.id);
+        if (!f.ok() || Observe(capture.features, *f).positive < options.link_min_matches) continue;
+        storage::EdgeRecord er;
+        er.from_node = ns.id;
+        er.to_node = storage::kNewNodeId;
+        edges.push_back(er);
+      }
+    }
   }
   auto id = store.AddNode(rec, edges);
   if (!id.ok()) return id.status();

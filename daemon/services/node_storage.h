@@ -29,12 +29,25 @@ struct NodeCapture {
 // The fewest features a stored node may have: Eq. 3's 40-match floor (WaypointScoreOptions).
 inline constexpr size_t kMinNodeFeatures = 40;
 
+// Loop closure by proximity. Teaching connects each node to the one before it, so a route that
+// comes back past a place it left (the apartment's corridor: out through a bedroom and back in
+// 0.31 m from where it left) has no edge between the two neighbours, and every trip between
+// them went round the bedroom, through its worst-textured nodes. A new node is therefore also
+// connected to every node within link_radius_m of it (map frame) whose view it matches with at
+// least link_min_matches positive matches. 0.5 m: two robot centres on either side of a wall
+// (radius 0.25 m, walls >= 0.1 m thick) are at least 0.6 m apart, so a link never crosses one,
+// and the visual check rejects a map pose that drifted next to another place.
+struct StoreNodeOptions {
+  double link_radius_m = 0.5;
+  int link_min_matches = 20;  // the homing floor (sm::Params::homing_min_matches)
+};
+
 // Stores a node at e.pose (map frame) named e.name with `capture`'s features, connected to
-// e.node when it is a node (kNoNode: the first node of a graph). Returns the new id once
-// committed; ENODATA (nothing written) when the view has fewer than kMinNodeFeatures features,
-// EEXIST when the name is taken.
+// e.node when it is a node (kNoNode: the first node of a graph) and to the nearby nodes it sees
+// (StoreNodeOptions), in one transaction. Returns the new id once committed; ENODATA (nothing
+// written) when the view has fewer than kMinNodeFeatures features, EEXIST when the name is taken.
 Result<uint32_t> StoreNode(storage::MapStore& store, const sm::Effect& e,
-                           const NodeCapture& capture);
+                           const NodeCapture& capture, const StoreNodeOptions& options = {});
 
 // The answer to the store request: the state machine's kNodeStored command.
 sm::Command NodeStoredCommand(uint32_t request_id, const Result<uint32_t>& stored);

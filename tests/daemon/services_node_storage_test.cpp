@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
+#include <vector>
 
 #include "tests/daemon/services_fixture.h"
 
@@ -70,6 +72,51 @@ TEST_F(ServicesNodeStorage, StoresConnectsScoresAndLoadsBack) {
   const auto views_of = ViewsOf(g->nodes);
   ASSERT_EQ(views_of.size(), 2u);
   EXPECT_EQ(views_of[1].features, &g->nodes[1].features);
+}
+
+// A route that comes back within link_radius_m of a node it left: the new node is linked to it
+// as well as to the previous one, but only if its view sees that node (a map pose that drifted
+// next to another place is not linked).
+TEST_F(ServicesNodeStorage, LinksANodeToANearbyNodeItSees) {
+  testing::Views views;
+  sm::Effect e;
+  e.kind = sm::EffectKind::kStoreNode;
+  e.node = sm::kNoNode;
+  e.pose = {1.0, 1.0, 0.0};
+  const Result<uint32_t> a = StoreNode(*store_, e, {views.At(1.0, 1.0, 0.0), "day", 120.0});
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  e.node = *a;
+  e.pose = {3.8, 0.8, 0.0};
+  const Result<uint32_t> b = StoreNode(*store_, e, {views.At(3.8, 0.8, 0.0), "day", 120.0});
+  ASSERT_TRUE(b.ok());
+  // Back near a, 0.35 m from it: linked to b (previous) and to a (seen).
+  e.node = *b;
+  e.pose = {1.35, 1.0, 0.0};
+  const Result<uint32_t> c = StoreNode(*store_, e, {views.At(1.35, 1.0, 0.0), "day", 120.0});
+  ASSERT_TRUE(c.ok());
+  // A map pose 0.3 m from b whose view is of another place (8 m away): not linked to b.
+  const FeatureSet far = views.At(8.0, 1.0, 0.0);
+  ASSERT_LT(Observe(far, views.At(3.8, 0.8, 0.0)).positive, StoreNodeOptions{}.link_min_matches);
+  e.node = *c;
+  e.pose = {3.8, 1.1, 0.0};
+  const Result<uint32_t> d = StoreNode(*store_, e, {far, "day", 120.0});
+  ASSERT_TRUE(d.ok());
+  auto g = LoadGraph(*store_);
+  ASSERT_TRUE(g.ok()) << g.status().ToString();
+  std::vector<EdgeView> want{{*a, *b}, {*b, *c}, {*a, *c}, {*c, *d}};
+  std::sort(want.begin(), want.end());
+  std::vector<EdgeView> got = g->edges;
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, want);
+  // With linking off, only the previous node's edge.
+  e.node = *d;
+  e.pose = {1.3, 1.05, 0.0};
+  const Result<uint32_t> f =
+      StoreNode(*store_, e, {views.At(1.3, 1.05, 0.0), "day", 120.0}, {.link_radius_m = 0});
+  ASSERT_TRUE(f.ok());
+  g = LoadGraph(*store_);
+  ASSERT_TRUE(g.ok());
+  EXPECT_EQ(g->edges.size(), want.size() + 1);
 }
 
 TEST_F(ServicesNodeStorage, AFailedStoreAnswersNotOkAndLosesNothing) {
