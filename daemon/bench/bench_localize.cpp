@@ -121,6 +121,9 @@ class ViewMaker {
     FeatureOptions fo;
     fo.max_features = max_features;
     fo.detection_scale = 0.5;
+    // The localization maps cached by this bench were built with the contrast stretch; homing's
+    // default (CLAHE) was not measured for localization, so it keeps the stretch.
+    fo.contrast = FeatureOptions::Contrast::kStretch;
     extractor_ = std::make_unique<FeatureExtractor>(std::move(*FeatureExtractor::Create(fo)));
   }
   Status Make(const Place& p, const std::string& light, double people_time_s, uint64_t noise,

@@ -41,10 +41,13 @@ struct IbvsOptions {
   // geometric rejection keeps every match within its parallax window, so a wrong match can still
   // sit 40 deg off; least squares would let it pull the vector, the reweighting fades it. 0 = plain
   // least squares.
-  int robust_iterations = 0;
+  int robust_iterations = 5;
   // Scale error from elevations where both are at least this far off the horizon (rad), else from
-  // SIFT sizes (scale_change.h says why); <= 0: SIFT sizes only, as in the paper.
-  double elevation_scale_min_rad = 0.0;
+  // SIFT sizes (scale_change.h says why); <= 0: SIFT sizes only, as in the paper. 0.08 rad (4.6
+  // deg, ~15 panorama rows off the horizon) keeps the ill-conditioned near-horizon ratios out.
+  // Both defaults (robust 5, 0.08) halved the median AE in the small world and the office
+  // (README, "Vision and homing").
+  double elevation_scale_min_rad = 0.08;
   double robust_bearing_rad = 0.10;
   double robust_log_scale = 0.30;
 };

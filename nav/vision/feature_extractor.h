@@ -31,7 +31,12 @@ namespace omninav {
 struct FeatureOptions {
   int max_features = 0;  // 0: all (OpenCV's nfeatures)
   int octave_layers = 3;
-  double contrast_threshold = 0.04;
+  // OpenCV's units (divided by octave_layers inside). 0.03, not OpenCV's 0.04: after the contrast
+  // normalisation below, the threshold is relative to the view's own contrast, and the plain
+  // walls of small rooms need the weaker extrema (small world: 47 -> 50 matches a cell, RR 0.86
+  // -> 0.90). 0.02 / 0.03 / 0.04 were measured on the small world and the office, 0.03 then on
+  // every world (README "Vision and homing"); 0.02 costs 10 ms more per frame.
+  double contrast_threshold = 0.03;
   double edge_threshold = 10.0;
   double sigma = 1.6;
   double band_min_elevation_rad = -0.30;
@@ -47,8 +52,11 @@ struct FeatureOptions {
   //             for light that varies across the view (lamps at night light one wall and leave
   //             the next dim, which one global gain cannot fix). clahe_clip_limit bounds how far
   //             a flat tile's noise is amplified.
+  // kClahe is the default: with it (and the IBVS defaults, contrast 0.03) the homing grids of
+  // every world and variant measured had a lower AAE and median AE than with kStretch and
+  // OpenCV's defaults (README "Vision and homing").
   enum class Contrast { kNone, kStretch, kClahe };
-  Contrast contrast = Contrast::kStretch;
+  Contrast contrast = Contrast::kClahe;
   double clahe_clip_limit = 2.0;
   int clahe_tile_px = 48;
   // RootSIFT (Arandjelovic & Zisserman 2012): L1-normalise each descriptor and take the square

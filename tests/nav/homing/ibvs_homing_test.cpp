@@ -82,6 +82,7 @@ TEST(IbvsHomingTest, ElevationsGiveTheScaleChangeWhenSiftSizesAreNoise) {
   std::uniform_real_distribution<double> jitter(-0.5, 0.5);  // ln-size noise far above the signal
   IbvsOptions sizes_only, with_elevation;
   sizes_only.bearing_row_weight = with_elevation.bearing_row_weight = 0.0;  // scale rows alone
+  sizes_only.elevation_scale_min_rad = 0.0;
   with_elevation.elevation_scale_min_rad = 0.08;
   double err_sizes = 0, err_elev = 0;
   int n = 0;
@@ -110,6 +111,7 @@ TEST(IbvsHomingTest, ReweightingFadesMatchesFarOffTheModel) {
   for (size_t i = 0; i < pairs.size(); i += 5)
     pairs[i].bearing_rad = WrapPi(pairs[i].bearing_rad + RadFromDeg(30 + 2.0 * (i % 6)));
   IbvsOptions plain, robust;
+  plain.robust_iterations = 0;
   robust.robust_iterations = 5;
   auto hp = IbvsHoming(pairs, plain);
   auto hr = IbvsHoming(pairs, robust);
