@@ -14,8 +14,8 @@
 // roam_targets.csv.
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -38,10 +38,10 @@ double Percentile(std::vector<double> v, double q) {
 }
 
 int RunRoam(const std::vector<std::string>& argv) {
-  auto args = Args::Parse(
-      argv, {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out", "db",
-             "light-period"},
-      {"quiet", "verbose"});
+  auto args = Args::Parse(argv,
+                          {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out",
+                           "db", "light-period"},
+                          {"quiet", "verbose"});
   if (!args.ok()) {
     std::fprintf(stderr, "roam: %s\n", args.status().message().c_str());
     return 2;

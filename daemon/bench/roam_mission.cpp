@@ -152,12 +152,13 @@ void RoamMission::RecordPhase() {
       // where odometry or a pin went wrong.
       const sm::Pose2 mp = sm::MapPose(state_, in_.odom.pose);
       char line[260];
-      std::snprintf(line, sizeof line,
-                    "    %8.2f s  %-32s %-20s true (%.2f, %.2f, %.0f deg) map (%.2f, %.2f, %.0f deg) "
-                    "matches %d err %.3f",
-                    robot_->sim_seconds(), p.c_str(), sm::ReasonName(state_.reason), tp.x_m, tp.y_m,
-                    tp.heading_rad * 180 / M_PI, mp.x_m, mp.y_m, mp.theta_rad * 180 / M_PI,
-                    in_.visual.positive_matches, double{in_.visual.homing_error});
+      std::snprintf(
+          line, sizeof line,
+          "    %8.2f s  %-32s %-20s true (%.2f, %.2f, %.0f deg) map (%.2f, %.2f, %.0f deg) "
+          "matches %d err %.3f",
+          robot_->sim_seconds(), p.c_str(), sm::ReasonName(state_.reason), tp.x_m, tp.y_m,
+          tp.heading_rad * 180 / M_PI, mp.x_m, mp.y_m, mp.theta_rad * 180 / M_PI,
+          in_.visual.positive_matches, double{in_.visual.homing_error});
       log(line);
     }
   }
@@ -243,7 +244,8 @@ void RoamMission::StoreNode(const sm::Effect& e) {
       if (auto all = store_->ListEdges(); all.ok()) {
         edges_.clear();
         for (const storage::EdgeRecord& er : *all)
-          edges_.push_back({static_cast<uint32_t>(er.from_node), static_cast<uint32_t>(er.to_node)});
+          edges_.push_back(
+              {static_cast<uint32_t>(er.from_node), static_cast<uint32_t>(er.to_node)});
         if (log) {
           for (const storage::EdgeRecord& er : *all)
             if (er.to_node == *id && er.from_node != e.node)

@@ -841,9 +841,8 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
     // a pin may correct (see LegDone): then the map heading is the likelier one.
     const double map_err = WrapAngle(t.pose.theta_rad - Map().theta_rad);
     const double view_err = WrapAngle(-double{v.rotation_rad});
-    const bool view_ok =
-        v.rotation_valid && std::fabs(WrapAngle(view_err - map_err)) <=
-                                p_.pin_heading_max_correction_rad;
+    const bool view_ok = v.rotation_valid && std::fabs(WrapAngle(view_err - map_err)) <=
+                                                 p_.pin_heading_max_correction_rad;
     const double err = view_ok ? view_err : map_err;
     if (std::fabs(err) <= p_.final_heading_tolerance_rad) {
       if (++s().hold_cycles >= p_.final_align_hold_cycles) LegDone(t);

@@ -70,7 +70,8 @@ RoamRun RunOnce(uint64_t seed, int targets, int max_nodes = -1) {
     for (const PhaseSample& p : run.phases)
       if (p.t_s <= c.t_s) phase = p.phase;
     char line[200];
-    std::snprintf(line, sizeof line, "  %s at %.2f s, robot (%.2f, %.2f) %.2f m/s, %.2f toward, %s\n",
+    std::snprintf(line, sizeof line,
+                  "  %s at %.2f s, robot (%.2f, %.2f) %.2f m/s, %.2f toward, %s\n",
                   c.person ? "person" : "wall", c.t_s, c.x_m, c.y_m, c.robot_speed_mps,
                   c.toward_mps, phase.c_str());
     run.contact_log += line;

@@ -194,6 +194,15 @@ class Harness {
     Step();
     ASSERT_EQ(s.phase, Phase::kPoseStabilization);
   }
+  // Homing settled on node 2 (its route leg has a heading): final alignment, with the view's
+  // rotation valid (the caller sets it).
+  void ToFinalAlignment() {
+    ToPoseStabilization();
+    SeeNode(2, 80, 0.0);
+    Steps(p.homing_done_hold_cycles);
+    ASSERT_TRUE(s.final_align);
+    in.visual.rotation_valid = true;
+  }
   void ToMapping() {
     Send(CommandKind::kStartMapping);
     ASSERT_EQ(s.mode, Mode::kMapping);

@@ -389,11 +389,7 @@ TEST(PhasesTest, HomingSettledWhereOdometryDisagreesIsNotArrival) {
 
 TEST(PhasesTest, FinalHeadingAlignmentThenGoalReached) {
   Harness h;
-  h.ToPoseStabilization();
-  h.SeeNode(2, 80, 0.0);
-  h.Steps(h.p.homing_done_hold_cycles);
-  ASSERT_TRUE(h.s.final_align);
-  h.in.visual.rotation_valid = true;
+  h.ToFinalAlignment();
   h.in.visual.rotation_rad = 0.3f;  // robot is 0.3 rad left of the stored heading
   h.Steps(20);
   EXPECT_LT(h.out.wheels.w_radps, 0);
@@ -416,11 +412,7 @@ TEST(PhasesTest, FinalHeadingAlignmentThenGoalReached) {
 // corridor's symmetric features) does not turn the robot away from it: the map heading decides.
 TEST(PhasesTest, FinalAlignmentDoesNotFollowAViewFarFromTheMapHeading) {
   Harness h;
-  h.ToPoseStabilization();
-  h.SeeNode(2, 80, 0.0);
-  h.Steps(h.p.homing_done_hold_cycles);
-  ASSERT_TRUE(h.s.final_align);
-  h.in.visual.rotation_valid = true;
+  h.ToFinalAlignment();
   h.in.visual.rotation_rad = static_cast<float>(2.0 * h.p.pin_heading_max_correction_rad);
   h.Steps(h.p.final_align_hold_cycles + 1);
   EXPECT_EQ(h.s.reason, Reason::kGoalReached);  // on the stored heading by the map: done
