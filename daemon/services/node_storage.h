@@ -37,6 +37,10 @@ inline constexpr size_t kMinNodeFeatures = 40;
 // least link_min_matches positive matches. 0.5 m: two robot centres on either side of a wall
 // (radius 0.25 m, walls >= 0.1 m thick) are at least 0.6 m apart, so a link never crosses one,
 // and the visual check rejects a map pose that drifted next to another place.
+// Cost: the look-up reads every node's pose (MapStore::ListNodes, no index on poses): a scan of
+// the 10,000-node bench map's summary columns took 10-60 ms with the sqlite3 shell, plus one match
+// (~8 ms) per node within the radius. Fine for the node adds of a teaching session; a map of
+// 10,000+ nodes would want a pose index (not done).
 struct StoreNodeOptions {
   double link_radius_m = 0.5;
   int link_min_matches = 20;  // the homing floor (sm::Params::homing_min_matches)
