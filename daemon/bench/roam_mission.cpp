@@ -243,14 +243,12 @@ void RoamMission::StoreNode(const sm::Effect& e) {
       // The store may have linked the node to nearby ones too (services::StoreNodeOptions).
       if (auto all = store_->ListEdges(); all.ok()) {
         edges_.clear();
-        for (const storage::EdgeRecord& er : *all)
+        for (const storage::EdgeRecord& er : *all) {
           edges_.push_back(
               {static_cast<uint32_t>(er.from_node), static_cast<uint32_t>(er.to_node)});
-        if (log) {
-          for (const storage::EdgeRecord& er : *all)
-            if (er.to_node == *id && er.from_node != e.node)
-              log("  node-" + std::to_string(*id) + " linked to nearby node-" +
-                  std::to_string(er.from_node) + " (sees it)");
+          if (log && er.to_node == *id && er.from_node != e.node)
+            log("  node-" + std::to_string(*id) + " linked to nearby node-" +
+                std::to_string(er.from_node) + " (sees it)");
         }
       } else if (e.node != sm::kNoNode) {
         edges_.push_back({e.node, nodes_.back().id});

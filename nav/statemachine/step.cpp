@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include "nav/obstacle/path_queries.h"
 #include "nav/statemachine/motion_laws.h"
@@ -205,6 +206,10 @@ class Stepper {
   // Scales v by the grid's clearance along the (v, w) arc.
   Twist ConstrainByGrid(Twist t);
   Twist BendAwayFromContour(Twist contour_cmd) const;
+  // The map heading the view measures on target t's node (its stored heading plus the panoramas'
+  // rotation), if the view is of that node and within pin_heading_max_correction_rad of the map
+  // heading; nullopt otherwise (the map heading is then the likelier one).
+  std::optional<double> ViewHeading(const Target& t) const;
 
   void Finish(Twist cmd, const State& prev);
 
@@ -522,9 +527,8 @@ void Stepper::LegDone(const Target& t) {
   // refused as disagreeing with odometry by 0.7 m.
   const VisualInput& v = in_.visual;
   double theta = Map().theta_rad;
-  const double seen = WrapAngle(t.pose.theta_rad + double{v.rotation_rad});
   if (v.rotation_valid && v.node == t.node) {
-    if (std::fabs(WrapAngle(seen - theta)) <= p_.pin_heading_max_correction_rad) theta = seen;
+    theta = ViewHeading(t).value_or(theta);
   } else if (t.has_heading && s().final_align) {
     theta = t.pose.theta_rad;
   }
@@ -800,6 +804,15 @@ Twist Stepper::RunObstacleAvoidance(const Target& t) {
   return ConstrainByGrid(BendAwayFromContour(cmd));
 }
 
+std::optional<double> Stepper::ViewHeading(const Target& t) const {
+  const VisualInput& v = in_.visual;
+  if (!v.rotation_valid || v.node != t.node) return std::nullopt;
+  const double seen = WrapAngle(t.pose.theta_rad + double{v.rotation_rad});
+  if (std::fabs(WrapAngle(seen - Map().theta_rad)) > p_.pin_heading_max_correction_rad)
+    return std::nullopt;
+  return seen;
+}
+
 Twist Stepper::BendAwayFromContour(Twist cmd) const {
   // The follower looks for a blocked front in a +-35 deg sector; a contour met at 40-60 deg (a
   // wall the robot heads into at the follow distance, the inside of a corner) is outside it, so
@@ -839,11 +852,7 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   if (s().final_align) {
     // The view's rotation is the measure, unless it disagrees with the map heading by more than
     // a pin may correct (see LegDone): then the map heading is the likelier one.
-    const double map_err = WrapAngle(t.pose.theta_rad - Map().theta_rad);
-    const double view_err = WrapAngle(-double{v.rotation_rad});
-    const bool view_ok = v.rotation_valid && std::fabs(WrapAngle(view_err - map_err)) <=
-                                                 p_.pin_heading_max_correction_rad;
-    const double err = view_ok ? view_err : map_err;
+    const double err = WrapAngle(t.pose.theta_rad - ViewHeading(t).value_or(Map().theta_rad));
     if (std::fabs(err) <= p_.final_heading_tolerance_rad) {
       if (++s().hold_cycles >= p_.final_align_hold_cycles) LegDone(t);
       return {};
