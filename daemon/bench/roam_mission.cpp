@@ -218,10 +218,6 @@ sm::LocalizationInput RoamMission::Localize(uint32_t request_id) {
   return services::LocalizeView(request_id, *cur, Views(nodes_), edges_);
 }
 
-sm::Route RoamMission::Plan(uint32_t request_id, uint32_t from, uint32_t to) const {
-  return services::PlanRoute(request_id, from, to, Views(nodes_), edges_);
-}
-
 void RoamMission::StoreNode(const sm::Effect& e) {
   sm::Command reply;
   reply.kind = sm::CommandKind::kNodeStored;
@@ -293,7 +289,14 @@ void RoamMission::HandleEffect(const sm::Effect& e) {
     case sm::EffectKind::kPlanRoute: {
       sm::Command c;
       c.kind = sm::CommandKind::kRoute;
-      c.route = Plan(e.request_id, e.node, e.other_node);
+      c.route = services::AnswerPlanRequest(e, Views(nodes_), edges_);
+      if (log && e.node == sm::kNoNode) {
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "    lost: driving on odometry from map (%.2f, %.2f) to node %u", e.pose.x_m,
+                      e.pose.y_m, c.route.start_node);
+        log(line);
+      }
       Send(c);
       break;
     }

@@ -130,7 +130,6 @@ class RoamMission {
   void Cycle();
   void HandleEffect(const sm::Effect& e);
   void StoreNode(const sm::Effect& e);
-  sm::Route Plan(uint32_t request_id, uint32_t from, uint32_t to) const;
   sm::LocalizationInput Localize(uint32_t request_id);
   void Vision();
   void UpdateLight();

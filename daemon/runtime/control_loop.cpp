@@ -327,6 +327,12 @@ void ControlLoop::HandleEffects(const sm::StepOutput& out, const ControlCommand*
       case sm::Event::kFaultResumed:
         OMNI_NOTICE(kLog, "fault reset: resuming the leg to node %u on odometry", e.node);
         break;
+      case sm::Event::kLocalizationDisputed:
+        OMNI_NOTICE(kLog,
+                    "localization named node %u, far from where odometry puts the robot: homing "
+                    "to it to localize again there",
+                    e.node);
+        break;
       case sm::Event::kConfirmByHoming:
         OMNI_NOTICE(kLog,
                     "localization ambiguous between neighbours %u and %u: homing to %u to "

@@ -47,9 +47,16 @@ void StorageWorker::Republish(uint32_t newest) {
 void StorageWorker::Plan(const sm::Effect& e) {
   sm::Command c;
   c.kind = sm::CommandKind::kRoute;
-  c.route =
-      services::PlanRoute(e.request_id, e.node, e.other_node, snap_->views, snap_->graph.edges);
-  if (!c.route.found) OMNI_WARN(kLog, "no route from node %u to node %u", e.node, e.other_node);
+  c.route = services::AnswerPlanRequest(e, snap_->views, snap_->graph.edges);
+  if (!c.route.found && e.node == sm::kNoNode) {
+    OMNI_WARN(kLog, "no route to node %u from a node near (%.2f, %.2f)", e.other_node, e.pose.x_m,
+              e.pose.y_m);
+  } else if (!c.route.found) {
+    OMNI_WARN(kLog, "no route from node %u to node %u", e.node, e.other_node);
+  } else if (e.node == sm::kNoNode) {
+    OMNI_NOTICE(kLog, "lost: driving on odometry to node %u, then on to node %u",
+                c.route.start_node, e.other_node);
+  }
   if (!p_.answers.try_enqueue(c)) OMNI_ERR(kLog, "answer queue full; the plan times out");
 }
 

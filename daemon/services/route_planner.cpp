@@ -63,4 +63,52 @@ sm::Route PlanRoute(uint32_t request_id, uint32_t from, uint32_t to,
   return r;
 }
 
+sm::Route PlanRouteFromPose(uint32_t request_id, const sm::Pose2& from_pose, uint32_t to,
+                            std::span<const NodeView> nodes, std::span<const EdgeView> edges) {
+  std::vector<size_t> counts;
+  for (const NodeView& n : nodes)
+    if (n.features != nullptr) counts.push_back(n.features->size());
+  size_t floor = 0;
+  if (!counts.empty()) {
+    std::nth_element(counts.begin(), counts.begin() + counts.size() / 2, counts.end());
+    floor = counts[counts.size() / 2] / 2;
+  }
+  const NodeView* pick = nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (const bool well_seen_only : {true, false}) {
+    for (const NodeView& n : nodes) {
+      if (well_seen_only && (n.features == nullptr || n.features->size() < floor)) continue;
+      const double d = std::hypot(n.map_pose.x_m - from_pose.x_m, n.map_pose.y_m - from_pose.y_m);
+      if (d < best) best = d, pick = &n;
+    }
+    if (pick != nullptr) break;
+  }
+  sm::Route r;
+  r.request_id = request_id;
+  if (pick == nullptr) return r;
+  r = PlanRoute(request_id, pick->id, to, nodes, edges);
+  if (!r.found) return r;
+  if (r.num_legs + 1 > sm::kMaxRouteLegs) {
+    r = sm::Route{};
+    r.request_id = request_id;
+    return r;
+  }
+  for (int k = r.num_legs; k > 0; --k)
+    r.legs[static_cast<size_t>(k)] = r.legs[static_cast<size_t>(k - 1)];
+  ++r.num_legs;
+  sm::RouteLeg& first = r.legs[0];
+  first = sm::RouteLeg{};
+  first.to_node = pick->id;
+  first.target = pick->map_pose;
+  first.has_target_heading = r.num_legs == 1;  // the chosen node is the goal
+  return r;
+}
+
+sm::Route AnswerPlanRequest(const sm::Effect& e, std::span<const NodeView> nodes,
+                            std::span<const EdgeView> edges) {
+  if (e.node == sm::kNoNode)
+    return PlanRouteFromPose(e.request_id, e.pose, e.other_node, nodes, edges);
+  return PlanRoute(e.request_id, e.node, e.other_node, nodes, edges);
+}
+
 }  // namespace omninav::services

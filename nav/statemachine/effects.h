@@ -20,8 +20,11 @@ enum class EffectKind : uint8_t {
   kStoreNode,  // store a node at `pose` (map frame) with the current panorama; connect it to
                // `node` (kNoNode for the first node of a graph). Answer: Command kNodeStored.
   kLocalize,   // localize against the whole map. Answer: Inputs::localization with request_id.
-  kPlanRoute,  // Dijkstra from `node` to `other_node`. Answer: Command kRoute with request_id.
-  kLogEvent,   // something worth a log line / status event; nothing to do
+  // Dijkstra from `node` to `other_node`. Answer: Command kRoute with request_id. `node`
+  // kNoNode: from map pose `pose` (lost recovery): the route starts with a leg to a node the
+  // planner picks near it.
+  kPlanRoute,
+  kLogEvent,  // something worth a log line / status event; nothing to do
 };
 
 enum class Event : uint8_t {
@@ -41,6 +44,11 @@ enum class Event : uint8_t {
   kFaultResumed,     // node: the interrupted leg's target, resumed on odometry after a reset
   kConfirmByHoming,  // node, other_node: homing to the ambiguous best candidate to localize again
   kHomingDisagreesWithOdometry,  // node: homing settled off it by odometry; approach it again
+  // node: a localization named it where trusted odometry puts the robot far from it; homing to
+  // it, to localize again there (Params::localize_odometry_check_m)
+  kLocalizationDisputed,
+  // nothing recognised here: driving on odometry to a node near the pose guess to home there
+  kLostRecovery,
   kEffectsOverflow,
 };
 

@@ -79,8 +79,11 @@ Status Params::Validate() const {
   OMNI_REQUIRE(Positive(localize_timeout_s), "localize_timeout_s");
   OMNI_REQUIRE(Positive(plan_timeout_s), "plan_timeout_s");
   OMNI_REQUIRE(relocalize_max_attempts >= 0, "relocalize_max_attempts");
+  OMNI_REQUIRE(NonNegative(relocalize_retry_delay_s), "relocalize_retry_delay_s");
+  OMNI_REQUIRE(lost_recovery_max_attempts >= 0, "lost_recovery_max_attempts");
   OMNI_REQUIRE(NonNegative(odometry_trust_distance_m), "odometry_trust_distance_m");
   OMNI_REQUIRE(NonNegative(fault_untracked_travel_m), "fault_untracked_travel_m");
+  OMNI_REQUIRE(Positive(localize_odometry_check_m), "localize_odometry_check_m");
   OMNI_REQUIRE(Positive(pan_lookahead_s), "pan_lookahead_s");
   OMNI_REQUIRE(NonNegative(pan_max_rad) && pan_max_rad <= M_PI, "pan_max_rad");
   OMNI_REQUIRE(Positive(drive_max_duration_s), "drive_max_duration_s");

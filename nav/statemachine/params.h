@@ -94,7 +94,12 @@ struct Params {
   // LOCALIZING and planning.
   double localize_timeout_s = 10.0;
   double plan_timeout_s = 5.0;
-  int relocalize_max_attempts = 3;  // homing/localization failures per goal before giving up
+  int relocalize_max_attempts = 3;        // homing/localization failures per goal before giving up
+  double relocalize_retry_delay_s = 1.5;  // a failed localization is asked again on a new view
+  // Localization failed every attempt, on a mission, with a map pose guess from odometry: drive
+  // on that guess to a well-seen node near it (the planner picks it) and home there; this
+  // many times per goal before giving up (see RunLocalizing). 0: give up at once.
+  int lost_recovery_max_attempts = 2;
   // Odometry is trusted this far (travelled since homing or localization last pinned the map
   // pose): a pass-through node whose homing fails is passed on odometry and the next one homes;
   // a failed localization replans from the last node instead of giving up.
@@ -112,6 +117,14 @@ struct Params {
   // localize again there. Only that second localization, passing the ratio test, accepts a node;
   // the homing itself never sets the robot's node or map pose.
   bool confirm_ambiguous_by_homing = true;
+  // A localization names the node the view matches best, and the robot may stand well away
+  // from it (the start homing brings it there), so it is no measure of the pose. But an answer
+  // farther than this (+ homing_odometry_check_per_m per metre since the pin) from where trusted
+  // odometry puts the robot is likelier a view through a doorway than a robot that jumped:
+  // seen in the apartment roam, node 10 accepted 2.7 m away, and the robot, pinned there, drove
+  // off into the wrong room. On a mission such an answer is confirmed like an ambiguous one
+  // (home to the node, localize again there); the map pose is kept if homing fails.
+  double localize_odometry_check_m = 1.5;
 
   // Stereo head pan follows the commanded motion.
   double pan_lookahead_s = 1.0;

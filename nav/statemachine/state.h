@@ -48,6 +48,7 @@ struct State {
   // LOCALIZING
   uint32_t pending_localize_request = 0;
   double localize_elapsed_s = 0;
+  double localize_retry_in_s = 0;  // no request pending: ask again after this long
 
   // Goal and route (NAVIGATING)
   bool has_goal = false;
@@ -55,11 +56,16 @@ struct State {
   uint32_t pending_plan_request = 0;
   double plan_elapsed_s = 0;
   int relocalize_attempts = 0;
+  int lost_recoveries = 0;  // drives on odometry to a node near the pose guess (this goal)
   uint32_t fault_goal_node = kNoNode;  // goal interrupted by a fault (resumed on reset)
   Phase fault_phase = Phase::kNone;    // ... and the phase it interrupted
   // NAVIGATING/POSE_STABILIZATION onto an ambiguous localization's best candidate, to localize
   // again there (Params::confirm_ambiguous_by_homing); kNoNode otherwise. Not the robot's node.
   uint32_t confirm_node = kNoNode;
+  // A localization accepted this node where trusted odometry disagreed: the robot homes to it
+  // (confirm_node) and a second localization naming it is believed (Params::
+  // localize_odometry_check_m). kNoNode otherwise; cleared when a node pins the map pose.
+  uint32_t disputed_node = kNoNode;
   // The target whose homing settled where odometry disagreed (Params::homing_odometry_check_m):
   // its visual switch is off until the next pin, and a second such settle is a homing failure.
   uint32_t homing_refused_node = kNoNode;

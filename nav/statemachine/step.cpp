@@ -108,6 +108,7 @@ class Stepper {
     }
     if (m == Mode::kStopped || m == Mode::kFault || m == Mode::kReady) {
       s().fallback_node = kNoNode;
+      s().disputed_node = kNoNode;
       s().skip_start_homing = false;
       s().rehome_goal = false;
       s().has_goal = false;
@@ -155,6 +156,7 @@ class Stepper {
     s().odom_since_pin_m = 0;
     s().fallback_node = kNoNode;
     s().homing_refused_node = kNoNode;
+    s().disputed_node = kNoNode;
   }
   bool OdometryTrusted() const {
     return out_.state.map_pose_known && p_.odometry_trust_distance_m > 0 &&
@@ -171,6 +173,15 @@ class Stepper {
         p_.homing_odometry_check_m + p_.homing_odometry_check_per_m * out_.state.odom_since_pin_m;
     return std::hypot(t.pose.x_m - m.x_m, t.pose.y_m - m.y_m) > bound;
   }
+  // An accepted localization that trusted odometry puts too far away to believe at once
+  // (Params::localize_odometry_check_m); not the node a disputed answer already homed to.
+  bool LocalizationDisputed(const LocalizationInput& r) const {
+    if (!odom_fresh_ || !OdometryTrusted() || r.node == out_.state.disputed_node) return false;
+    const Pose2 m = Map();
+    const double bound =
+        p_.localize_odometry_check_m + p_.homing_odometry_check_per_m * out_.state.odom_since_pin_m;
+    return std::hypot(r.node_pose.x_m - m.x_m, r.node_pose.y_m - m.y_m) > bound;
+  }
 
   void HandleCommand();
   void StartMapping(const Command& c);
@@ -178,7 +189,9 @@ class Stepper {
   void StartLocalizing();
   // StartLocalizing on a mission: the goal survives, so an accepted answer replans to it.
   void RelocalizeKeepingGoal();
-  void StartPlanning();
+  void StartPlanning(bool from_pose = false);
+  void StartPlanningFromPose();
+  void RequestLocalization();
   // ResetFault: resumes the interrupted leg on the odometry map pose; false (nothing done) when
   // odometry is no longer trusted or the fault did not interrupt a motion phase.
   bool ResumeLegOnOdometry(uint32_t goal);
@@ -317,6 +330,7 @@ void Stepper::HandleCommand() {
       s().has_goal = true;
       s().goal_node = c.node;
       s().relocalize_attempts = 0;
+      s().lost_recoveries = 0;
       if (s().map_pose_known && s().current_node != kNoNode) return StartPlanning();
       return StartLocalizing();
     case CommandKind::kRoute:
@@ -384,6 +398,11 @@ void Stepper::AddNode() {
 
 void Stepper::StartLocalizing() {
   EnterMode(Mode::kLocalizing, Reason::kNone);
+  RequestLocalization();
+}
+
+void Stepper::RequestLocalization() {
+  s().localize_retry_in_s = 0;
   Effect e;
   e.kind = EffectKind::kLocalize;
   e.request_id = NewRequest();
@@ -394,7 +413,7 @@ void Stepper::StartLocalizing() {
   Push(e);
 }
 
-void Stepper::StartPlanning() {
+void Stepper::StartPlanning(bool from_pose) {
   const bool keep_goal = s().has_goal;
   const uint32_t goal = s().goal_node;
   EnterMode(Mode::kNavigating, Reason::kNone);
@@ -404,14 +423,23 @@ void Stepper::StartPlanning() {
   Effect e;
   e.kind = EffectKind::kPlanRoute;
   e.request_id = NewRequest();
-  e.node = s().current_node;
+  e.node = from_pose ? kNoNode : s().current_node;
   e.other_node = s().goal_node;
+  if (from_pose) e.pose = Map();
   e.mode = s().mode;
   e.phase = s().phase;
   e.stamp = now_;
   s().pending_plan_request = e.request_id;
   s().plan_elapsed_s = 0;
   Push(e);
+}
+
+void Stepper::StartPlanningFromPose() {
+  // The planner answers with a route whose first leg goes to the start node it chose near
+  // this pose, driven from here on odometry (no start homing: the robot is not at that node).
+  s().current_node = kNoNode;
+  StartPlanning(/*from_pose=*/true);
+  s().skip_start_homing = true;
 }
 
 void Stepper::RelocalizeKeepingGoal() {
@@ -466,7 +494,9 @@ void Stepper::AcceptRoute(const Route& r) {
   // After a failure passed on odometry the robot is not at the start node: no start homing.
   // When homing failed at the goal it is homed onto again, with its heading.
   const bool rehome = s().rehome_goal && s().route.start_node == s().goal_node;
-  if (rehome) s().route.start_has_heading = true;
+  // A route that starts at the goal ends there: its stabilization is the goal's, heading
+  // included (a retried goto from the goal node was reported reached 150 deg off its heading).
+  if (s().route.start_node == s().goal_node) s().route.start_has_heading = true;
   s().leg_index = rehome || (p_.stabilize_at_start && !s().skip_start_homing) ? -1 : 0;
   s().skip_start_homing = false;
   s().rehome_goal = false;
@@ -502,14 +532,22 @@ void Stepper::HomingFailed(const Target& t, bool approach_stalled) {
     return;
   }
   // Relocalize (the node we believed in may have moved or be occluded), then replan.
-  const bool trusted = !confirming && OdometryTrusted();
+  // Confirming a disputed localization: the odometry pose was never shown wrong.
+  const bool trusted = (!confirming || s().disputed_node != kNoNode) && OdometryTrusted();
   RelocalizeKeepingGoal();
   s().reason = Reason::kHomingFailed;
   s().current_node = kNoNode;
-  // With trusted odometry the map pose is kept: if localization cannot tell the place either,
-  // the replan starts from the node homing was at (see RunLocalizing).
-  s().map_pose_known = trusted;
-  s().fallback_node = trusted ? node : kNoNode;
+  // With trusted odometry the replan starts from the node homing was at if localization
+  // cannot tell the place either (see RunLocalizing). Untrusted, the odometry pose is still the
+  // lost recovery's guess; only an unmeasured motion (fault, stale odometry) discards it.
+  if (s().disputed_node != kNoNode) {
+    // The robot never stood at the disputed node: the fallback stays the node it last stood
+    // at, and a second answer naming the disputed node is disputed again.
+    s().disputed_node = kNoNode;
+    if (!trusted) s().fallback_node = kNoNode;
+  } else {
+    s().fallback_node = trusted ? node : kNoNode;
+  }
 }
 
 void Stepper::LegDone(const Target& t) {
@@ -597,7 +635,20 @@ Twist Stepper::RunLocalizing() {
   const LocalizationInput& r = in_.localization;
   if (r.request_id != 0 && r.request_id == s().pending_localize_request) {
     s().pending_localize_request = 0;
-    if (r.accepted && r.node != kNoNode) {
+    const bool disputed =
+        r.accepted && r.node != kNoNode && s().has_goal && LocalizationDisputed(r);
+    if (disputed && s().relocalize_attempts < p_.relocalize_max_attempts) {
+      // Home to the node the view named and look again from there; if homing fails the
+      // odometry pose is kept (HomingFailed), as nothing proved it wrong.
+      ++s().relocalize_attempts;
+      ConfirmByHoming(r);
+      s().disputed_node = r.node;
+      s().reason = Reason::kNone;
+      Log(Event::kLocalizationDisputed, Reason::kNone, r.node);
+      return {};
+    }
+    // Out of attempts, a disputed answer counts as a failed one: trusted odometry stands.
+    if (r.accepted && r.node != kNoNode && !disputed) {
       if (!odom_fresh_) {
         // Cannot anchor the map without odometry; keep the node, not the pose.
         s().map_pose_known = false;
@@ -636,14 +687,32 @@ Twist Stepper::RunLocalizing() {
         ++s().relocalize_attempts;
         ConfirmByHoming(r);
       } else if (s().has_goal && s().relocalize_attempts < p_.relocalize_max_attempts) {
-        // On a mission: ask again (people may have been in the way of the panorama).
+        // On a mission: ask again (people may have been in the way of the panorama), on a
+        // later frame: asked at once, the answer came from the same panorama, and three
+        // attempts were spent in 0.06 s (apartment roam).
         ++s().relocalize_attempts;
-        RelocalizeKeepingGoal();
+        s().localize_retry_in_s = p_.relocalize_retry_delay_s;
         s().reason = Reason::kLocalizationFailed;
+      } else if (s().has_goal && s().map_pose_known && odom_fresh_ &&
+                 s().lost_recoveries < p_.lost_recovery_max_attempts) {
+        // Nothing here is recognised, and giving up leaves the robot in that place for every
+        // later goal (the apartment's bare bedroom took the last 75 targets of a 100-target
+        // roam). Odometry since the last pin is still the best guess of the pose: drive on it
+        // to a well-seen node near that guess and home there (Effect::kPlanRoute from a pose).
+        ++s().lost_recoveries;
+        s().relocalize_attempts = 0;
+        s().reason = Reason::kLocalizationFailed;
+        Log(Event::kLostRecovery, Reason::kLocalizationFailed);
+        StartPlanningFromPose();
       } else {
         EnterMode(Mode::kReady, Reason::kLocalizationFailed);
       }
     }
+    return {};
+  }
+  if (s().pending_localize_request == 0) {
+    s().localize_retry_in_s -= dt_;
+    if (s().localize_retry_in_s <= 0) RequestLocalization();
     return {};
   }
   s().localize_elapsed_s += dt_;

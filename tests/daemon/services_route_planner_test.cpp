@@ -4,6 +4,8 @@
 
 #include <vector>
 
+#include "nav/vision/feature_set.h"
+
 namespace omninav::services {
 namespace {
 
@@ -37,6 +39,56 @@ TEST(ServicesRoutePlanner, UnknownOrUnreachableIsNotFound) {
   const sm::Route self = PlanRoute(1, 2, 2, nodes, edges);
   EXPECT_TRUE(self.found);
   EXPECT_EQ(self.num_legs, 0);
+}
+
+FeatureSet WithFeatures(size_t n) {
+  FeatureSet f;
+  f.features.resize(n);
+  return f;
+}
+
+// A lost robot near bare node 2 is sent first to node 3, the nearest well-seen node (node 2 has
+// less than half the median feature count), then on to the goal.
+TEST(ServicesRoutePlanner, FromAPoseGoesFirstToTheNearestWellSeenNode) {
+  const FeatureSet rich = WithFeatures(600), bare = WithFeatures(100);
+  const std::vector<NodeView> nodes = {
+      {1, {0, 0, 0}, &rich}, {2, {2, 0, 0}, &bare}, {3, {2, 2, 0}, &rich}, {4, {4, 2, 0.5}, &rich}};
+  const std::vector<EdgeView> edges = {{1, 2}, {2, 3}, {3, 4}};
+  sm::Effect e;
+  e.kind = sm::EffectKind::kPlanRoute;
+  e.request_id = 7;
+  e.node = sm::kNoNode;
+  e.other_node = 4;
+  e.pose = {2.2, 0.4, 0};  // 0.45 m from node 2, 1.6 m from node 3
+  const sm::Route r = AnswerPlanRequest(e, nodes, edges);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.request_id, 7u);
+  EXPECT_EQ(r.start_node, 3u);
+  ASSERT_EQ(r.num_legs, 2);
+  EXPECT_EQ(r.legs[0].to_node, 3u);  // driven to on odometry, homed at
+  EXPECT_DOUBLE_EQ(r.legs[0].target.y_m, 2.0);
+  EXPECT_FALSE(r.legs[0].has_target_heading);
+  EXPECT_EQ(r.legs[1].to_node, 4u);
+  EXPECT_TRUE(r.legs[1].has_target_heading);
+
+  // The chosen node is the goal: one leg, with the goal's heading.
+  e.other_node = 3;
+  const sm::Route to_it = AnswerPlanRequest(e, nodes, edges);
+  ASSERT_TRUE(to_it.found);
+  ASSERT_EQ(to_it.num_legs, 1);
+  EXPECT_TRUE(to_it.legs[0].has_target_heading);
+
+  // Without features (planning-only views) the nearest node is taken; a node effect plans as
+  // PlanRoute does.
+  const std::vector<NodeView> plain = {{1, {0, 0, 0}}, {2, {2, 0, 0}}, {3, {2, 2, 0}}};
+  e.other_node = 1;
+  const sm::Route near = AnswerPlanRequest(e, plain, edges);
+  ASSERT_TRUE(near.found);
+  EXPECT_EQ(near.legs[0].to_node, 2u);
+  e.node = 3;
+  EXPECT_EQ(AnswerPlanRequest(e, plain, edges).start_node, 3u);
+  e.node = sm::kNoNode;
+  EXPECT_FALSE(AnswerPlanRequest(e, {}, edges).found);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@ add_subdirectory(map)
 add_subdirectory(localization)
 omninav_add_test(test_statemachine LABELS unit
   SOURCES statemachine/transitions_test.cpp statemachine/phases_test.cpp
-    statemachine/closed_loop_test.cpp statemachine/recovery_test.cpp
+    statemachine/closed_loop_test.cpp statemachine/recovery_test.cpp statemachine/lost_test.cpp
   LIBS omninav_statemachine)
 omninav_add_test(test_obstacle_grid LABELS unit
   SOURCES obstacle/path_queries_test.cpp

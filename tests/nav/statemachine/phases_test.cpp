@@ -649,7 +649,9 @@ TEST(PhasesTest, UntrustedOdometryRelocalizes) {
   h.SeeNode(2, 5, 0.5);
   h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
   ASSERT_EQ(h.s.mode, Mode::kLocalizing);
-  EXPECT_FALSE(h.s.map_pose_known);
+  // No fallback node to replan from; the odometry pose stays as the lost recovery's guess.
+  EXPECT_EQ(h.s.fallback_node, kNoNode);
+  EXPECT_TRUE(h.s.map_pose_known);
   h.in.localization.request_id = h.s.pending_localize_request;
   h.in.localization.accepted = false;
   h.Step();

@@ -478,11 +478,19 @@ TEST(TransitionsTest, FailedRelocalizationOnAMissionAsksAgain) {
   c.kind = CommandKind::kGoto;
   c.node = 5;
   h.Send(c);  // not localized yet: LOCALIZING with the goal
+  const int delay_steps = static_cast<int>(h.p.relocalize_retry_delay_s / testing::Harness::kDt);
   for (int attempt = 0; attempt < 3; ++attempt) {
     ASSERT_EQ(h.s.mode, Mode::kLocalizing) << attempt;
-    h.in.localization.request_id = h.LastId(EffectKind::kLocalize);
+    const uint32_t asked = h.LastId(EffectKind::kLocalize);
+    h.in.localization.request_id = asked;
     h.in.localization.accepted = false;
     h.Step();
+    if (attempt == 2) break;
+    // Asked again on a later view, not on the panorama that just failed.
+    h.Steps(delay_steps - 2);
+    EXPECT_EQ(h.LastId(EffectKind::kLocalize), asked) << attempt;
+    h.Steps(3);
+    EXPECT_NE(h.LastId(EffectKind::kLocalize), asked) << attempt;
   }
   EXPECT_EQ(h.s.mode, Mode::kReady);
   EXPECT_EQ(h.s.reason, Reason::kLocalizationFailed);
