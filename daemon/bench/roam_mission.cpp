@@ -238,13 +238,16 @@ void RoamMission::StoreNode(const sm::Effect& e) {
       nodes_.push_back(std::move(tn));
       // The store may have linked the node to nearby ones too (services::StoreNodeOptions).
       if (auto all = store_->ListEdges(); all.ok()) {
+        const std::vector<services::EdgeView> before = std::move(edges_);
         edges_.clear();
         for (const storage::EdgeRecord& er : *all) {
-          edges_.push_back(
-              {static_cast<uint32_t>(er.from_node), static_cast<uint32_t>(er.to_node)});
-          if (log && er.to_node == *id && er.from_node != e.node)
-            log("  node-" + std::to_string(*id) + " linked to nearby node-" +
-                std::to_string(er.from_node) + " (sees it)");
+          const services::EdgeView ev{static_cast<uint32_t>(er.from_node),
+                                      static_cast<uint32_t>(er.to_node)};
+          edges_.push_back(ev);
+          const bool known = std::find(before.begin(), before.end(), ev) != before.end();
+          if (log && !known && !(ev.first == e.node && ev.second == *id))
+            log("  edge node-" + std::to_string(ev.first) + " - node-" + std::to_string(ev.second) +
+                " added (a nearby node it sees, or one it drove through)");
         }
       } else if (e.node != sm::kNoNode) {
         edges_.push_back({e.node, nodes_.back().id});

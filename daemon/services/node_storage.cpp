@@ -8,6 +8,26 @@
 
 namespace omninav::services {
 
+namespace {
+
+// Whether the drive to the new node (e: its pose, and the path driven since the previous node at
+// `a`) went straight through `x`: x lies within pass_radius_m of the segment a -> e.pose,
+// strictly between its ends (a node beside either end is the proximity rule's), and the path
+// was no longer than the segment by more than pass_max_detour (else it was not that segment).
+template <typename PoseA, typename PoseX>
+bool PassedThrough(const PoseA& a, const sm::Effect& e, const PoseX& x, const StoreNodeOptions& o) {
+  const sm::Pose2& b = e.pose;
+  const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m;
+  const double len2 = dx * dx + dy * dy;
+  if (o.pass_radius_m <= 0 || len2 <= 0) return false;
+  if (e.travelled_m > std::sqrt(len2) * (1 + o.pass_max_detour) + o.pass_radius_m) return false;
+  const double t = ((x.x_m - a.x_m) * dx + (x.y_m - a.y_m) * dy) / len2;
+  if (t <= 0 || t >= 1) return false;
+  return std::hypot(a.x_m + t * dx - x.x_m, a.y_m + t * dy - x.y_m) <= o.pass_radius_m;
+}
+
+}  // namespace
+
 Result<uint32_t> StoreNode(storage::MapStore& store, const sm::Effect& e,
                            const NodeCapture& capture, const StoreNodeOptions& options) {
   // A node must be able to pass Eq. 3's match floor one day; a view with fewer features than that
@@ -30,21 +50,36 @@ Result<uint32_t> StoreNode(storage::MapStore& store, const sm::Effect& e,
     er.to_node = storage::kNewNodeId;
     edges.push_back(er);
   }
-  // Nearby nodes this view also sees (see StoreNodeOptions). A failed look-up only loses links,
-  // never the node: the previous node's edge keeps the graph connected.
-  if (options.link_radius_m > 0) {
+  // Nearby nodes this view also sees, and nodes the drive from the previous node passed through
+  // (see StoreNodeOptions). A failed look-up only loses links, never the node: the previous
+  // node's edge keeps the graph connected.
+  if (options.link_radius_m > 0 || options.pass_radius_m > 0) {
     auto nodes = store.ListNodes();
     if (nodes.ok()) {
+      const storage::NodeSummary* prev = nullptr;
+      for (const storage::NodeSummary& ns : *nodes)
+        if (ns.id == static_cast<int64_t>(e.node)) prev = &ns;
+      auto seen = [&](int64_t id) {
+        auto f = store.GetFeatures(id);
+        return f.ok() && Observe(capture.features, *f).positive >= options.link_min_matches;
+      };
       for (const storage::NodeSummary& ns : *nodes) {
-        if (ns.id == static_cast<int64_t>(e.node)) continue;
-        if (std::hypot(ns.pose.x_m - e.pose.x_m, ns.pose.y_m - e.pose.y_m) > options.link_radius_m)
-          continue;
-        auto f = store.GetFeatures(ns.id);
-        if (!f.ok() || Observe(capture.features, *f).positive < options.link_min_matches) continue;
-        storage::EdgeRecord er;
-        er.from_node = ns.id;
-        er.to_node = storage::kNewNodeId;
-        edges.push_back(er);
+        if (prev != nullptr && ns.id == prev->id) continue;
+        const double near = std::hypot(ns.pose.x_m - e.pose.x_m, ns.pose.y_m - e.pose.y_m);
+        if (near <= options.link_radius_m) {
+          if (!seen(ns.id)) continue;
+          storage::EdgeRecord er;
+          er.from_node = ns.id;
+          er.to_node = storage::kNewNodeId;
+          edges.push_back(er);
+        } else if (prev != nullptr && PassedThrough(prev->pose, e, ns.pose, options)) {
+          // The drive from the previous node to this one went through that node's place: the
+          // leg from it to the new node is as drivable as the one driven.
+          storage::EdgeRecord er;
+          er.from_node = ns.id;
+          er.to_node = storage::kNewNodeId;
+          edges.push_back(er);
+        }
       }
     }
   }

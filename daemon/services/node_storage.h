@@ -44,6 +44,18 @@ inline constexpr size_t kMinNodeFeatures = 40;
 struct StoreNodeOptions {
   double link_radius_m = 0.5;
   int link_min_matches = 20;  // the homing floor (sm::Params::homing_min_matches)
+  // A node within this of the straight drive from the previous node to the new one (strictly
+  // between them, map frame) is joined to the new one: the drive went through its place. In the
+  // apartment the drive from node 12 to node 13 passes node 6, and without a 6-13 edge every
+  // trip from 6 to the corridor's west end went east round 7 and 12 first (4.7 m more, where
+  // people and contour following lost the robot). Only for a drive whose odometry path
+  // (Effect::travelled_m) is at most (1 + pass_max_detour) x the straight line + pass_radius_m,
+  // i.e. one that was that line. 0.25 m: the centres of two places on either side of a wall are
+  // at least 0.6 m apart, so odometry would have to be 0.35 m off for a link through a wall. No
+  // visual check: with one, node 13's bare view (218 features) did not see node 6 1.5 m away,
+  // and the drive itself is the proof.
+  double pass_radius_m = 0.25;
+  double pass_max_detour = 0.1;
 };
 
 // Stores a node at e.pose (map frame) named e.name with `capture`'s features, connected to

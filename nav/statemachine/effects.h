@@ -63,6 +63,7 @@ struct Effect {
   uint32_t node = kNoNode;
   uint32_t other_node = kNoNode;
   Pose2 pose;
+  double travelled_m = 0;  // kStoreNode: odometry path length since the previous node
   Timestamp stamp{0};
   char name[64] = {};  // kStoreNode: the node's name from kAddNode ("": node-<id>)
 };

@@ -57,6 +57,8 @@ Status Params::Validate() const {
                    avoid_trigger_distance_m <= obstacle_lookahead_m,
                "avoid_trigger_distance_m");
   OMNI_REQUIRE(Positive(contour_follow_timeout_s), "contour_follow_timeout_s");
+  OMNI_REQUIRE(NonNegative(contour_leave_min_s), "contour_leave_min_s");
+  OMNI_REQUIRE(NonNegative(contour_leave_margin_m), "contour_leave_margin_m");
   OMNI_REQUIRE(Positive(contour.follow_distance_m), "contour.follow_distance_m");
   OMNI_REQUIRE(Positive(contour.speed_mps) && contour.speed_mps <= max_speed_mps,
                "contour.speed_mps");

@@ -51,6 +51,10 @@ struct Params {
   double avoid_trigger_distance_m = 0.75;  // obstacle this close along the path: avoidance
   double gp_gap_steer_radps = 0.4;         // ... unless bending the arc by up to this frees it
   double contour_follow_timeout_s = 6.0;   // the paper's bounded contour following
+  // ... left earlier, after this long, once the straight path to the target is free for the
+  // trigger distance + this margin (see Stepper::TargetDirectionClear).
+  double contour_leave_min_s = 1.0;
+  double contour_leave_margin_m = 0.3;
   obstacle::ContourParams contour;
 
   // POSE_STABILIZATION: visual homing with the paper's Eq. 4.

@@ -43,6 +43,7 @@ struct State {
 
   // MAPPING
   uint32_t previous_node = kNoNode;  // the new node connects to this one
+  double odom_since_node_m = 0;      // path driven since the previous node was stored
   uint32_t pending_store_request = 0;
 
   // LOCALIZING
@@ -56,7 +57,8 @@ struct State {
   uint32_t pending_plan_request = 0;
   double plan_elapsed_s = 0;
   int relocalize_attempts = 0;
-  int lost_recoveries = 0;  // drives on odometry to a node near the pose guess (this goal)
+  int lost_recoveries = 0;         // drives on odometry to a node near the pose guess (this goal)
+  bool on_recovery_route = false;  // the route from a pose guess, until a node pins the map pose
   uint32_t fault_goal_node = kNoNode;  // goal interrupted by a fault (resumed on reset)
   Phase fault_phase = Phase::kNone;    // ... and the phase it interrupted
   // NAVIGATING/POSE_STABILIZATION onto an ambiguous localization's best candidate, to localize

@@ -109,6 +109,7 @@ class Stepper {
     if (m == Mode::kStopped || m == Mode::kFault || m == Mode::kReady) {
       s().fallback_node = kNoNode;
       s().disputed_node = kNoNode;
+      s().on_recovery_route = false;
       s().skip_start_homing = false;
       s().rehome_goal = false;
       s().has_goal = false;
@@ -157,6 +158,7 @@ class Stepper {
     s().fallback_node = kNoNode;
     s().homing_refused_node = kNoNode;
     s().disputed_node = kNoNode;
+    s().on_recovery_route = false;
   }
   bool OdometryTrusted() const {
     return out_.state.map_pose_known && p_.odometry_trust_distance_m > 0 &&
@@ -213,6 +215,7 @@ class Stepper {
   bool ArrivalSwitch(const Target& t, double distance_m);
   // Watchdogs of the approach (general positioning + contour following); true if it failed.
   bool PositioningStalled(const Target& t, double distance_m);
+  bool TargetDirectionClear(const Target& t, double distance_m) const;
   // Distance along the arc of `t` to the first obstacle in the corridor (kNoObstacle if none
   // within the look-ahead); from inside the margin, in the body's own sweep.
   double ClearDistance(Twist t) const;
@@ -249,7 +252,10 @@ StepOutput Stepper::Run() {
   ++s().steps;
 
   odom_fresh_ = Fresh(in_.odom.valid, in_.odom.stamp, now_, p_.odom_timeout_s);
-  if (odom_fresh_) s().odom_since_pin_m += std::fabs(in_.odom.v_mps) * dt_;
+  if (odom_fresh_) {
+    s().odom_since_pin_m += std::fabs(in_.odom.v_mps) * dt_;
+    s().odom_since_node_m += std::fabs(in_.odom.v_mps) * dt_;
+  }
   grid_fresh_ = Fresh(in_.obstacles.valid, in_.obstacles.stamp, now_, p_.obstacle_timeout_s);
   const bool motor_fresh = Fresh(in_.motor.valid, in_.motor.stamp, now_, p_.motor_timeout_s);
   motor_ok_ = motor_fresh && in_.motor.operational && !in_.motor.fault;
@@ -311,6 +317,7 @@ void Stepper::HandleCommand() {
       if (c.ok) {
         s().previous_node = c.node;
         s().current_node = c.node;
+        s().odom_since_node_m = 0;
         Log(Event::kNodeStored, Reason::kNone, c.node);
       } else {
         s().reason = Reason::kNodeStoreFailed;
@@ -357,6 +364,7 @@ void Stepper::HandleCommand() {
 void Stepper::StartMapping(const Command& c) {
   EnterMode(Mode::kMapping, Reason::kNone);
   s().pending_store_request = 0;
+  s().odom_since_node_m = 0;
   if (c.from_existing && c.node != kNoNode) {
     // Extend the graph from a known node the robot stands at.
     if (!odom_fresh_) {
@@ -370,6 +378,7 @@ void Stepper::StartMapping(const Command& c) {
   }
   if (s().map_pose_known && s().current_node != kNoNode) {
     s().previous_node = s().current_node;  // extend from where the robot last was pinned
+    s().odom_since_node_m = s().odom_since_pin_m;
     return;
   }
   // A new graph: its first node is here, and the map frame is this odometry frame.
@@ -387,6 +396,7 @@ void Stepper::AddNode() {
   e.request_id = NewRequest();
   e.node = s().previous_node;
   e.pose = Map();
+  e.travelled_m = s().odom_since_node_m;
   e.command_id = in_.command.id;
   if (in_.command.kind == CommandKind::kAddNode)
     std::memcpy(e.name, in_.command.name, sizeof(e.name));
@@ -440,6 +450,7 @@ void Stepper::StartPlanningFromPose() {
   s().current_node = kNoNode;
   StartPlanning(/*from_pose=*/true);
   s().skip_start_homing = true;
+  s().on_recovery_route = true;
 }
 
 void Stepper::RelocalizeKeepingGoal() {
@@ -517,7 +528,12 @@ void Stepper::HomingFailed(const Target& t, bool approach_stalled) {
   // Not after a stalled approach: the next node lies beyond whatever stopped the robot reaching
   // this one, so skipping to it would lead it into the same corner; relocalizing and replanning
   // starts it again from a node it can see.
-  if (t.pass_through && !confirming && !approach_stalled && OdometryTrusted()) {
+  // On the lost robot's route, odometry is the guess the whole route is driven on anyway: a
+  // node whose homing fails there is passed the same way, along the graph's edge to the next
+  // (homing onto a bare node from where a 0.5 m-off guess had put the robot failed twice in a
+  // row in the apartment, and the robot gave up).
+  const bool guessing = s().on_recovery_route && !confirming;
+  if (t.pass_through && !confirming && !approach_stalled && (OdometryTrusted() || guessing)) {
     // Homing at a node the route only passes was to re-anchor odometry; odometry is still good
     // enough to drive on to the next node, whose homing anchors it again. (Relocalizing here
     // would ask the camera that just failed to see this place.)
@@ -832,6 +848,21 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
   return ConstrainByGrid(cmd);
 }
 
+bool Stepper::TargetDirectionClear(const Target& t, double distance_m) const {
+  // Contour following leaves the obstacle once it no longer stands between the robot and the
+  // target (as the Bug algorithms leave the boundary): a person who stepped aside, or the end of
+  // a piece of furniture. Followed for the full contour_follow_timeout_s, the contour of a
+  // person in a corridor led the robot along the wall and through the next door, metres from
+  // the target (apartment roam).
+  const Pose2 m = Map();
+  Pose2 facing = in_.odom.pose;
+  facing.theta_rad = WrapAngle(facing.theta_rad +
+                               std::atan2(t.pose.y_m - m.y_m, t.pose.x_m - m.x_m) - m.theta_rad);
+  const double need = std::min(distance_m, p_.avoid_trigger_distance_m + p_.contour_leave_margin_m);
+  return obstacle::DistanceAlongArc(in_.obstacles, facing, p_.contour.speed_mps, 0.0,
+                                    p_.corridor_half_width_m(), need) >= need;
+}
+
 bool Stepper::PositioningStalled(const Target& t, double distance_m) {
   // Bounded in time, and bounded in progress: cycling between general positioning and contour
   // following in a corner (each hand-over used to restart the leg's timer) ends in the homing
@@ -864,7 +895,8 @@ Twist Stepper::RunObstacleAvoidance(const Target& t) {
   }
   s().avoid_elapsed_s += dt_;
   if (PositioningStalled(t, dist)) return {};
-  if (s().avoid_elapsed_s >= p_.contour_follow_timeout_s) {
+  if (s().avoid_elapsed_s >= p_.contour_follow_timeout_s ||
+      (s().avoid_elapsed_s >= p_.contour_leave_min_s && TargetDirectionClear(t, dist))) {
     EnterPhase(Phase::kGeneralPositioning);  // heading to the target again
     return {};
   }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <vector>
@@ -111,12 +112,71 @@ TEST_F(ServicesNodeStorage, LinksANodeToANearbyNodeItSees) {
   // With linking off, only the previous node's edge.
   e.node = *d;
   e.pose = {1.3, 1.05, 0.0};
-  const Result<uint32_t> f =
-      StoreNode(*store_, e, {views.At(1.3, 1.05, 0.0), "day", 120.0}, {.link_radius_m = 0});
+  const Result<uint32_t> f = StoreNode(*store_, e, {views.At(1.3, 1.05, 0.0), "day", 120.0},
+                                       {.link_radius_m = 0, .pass_radius_m = 0});
   ASSERT_TRUE(f.ok());
   g = LoadGraph(*store_);
   ASSERT_TRUE(g.ok());
   EXPECT_EQ(g->edges.size(), want.size() + 1);
+}
+
+// A drive from the previous node that goes through another node's place joins that node to the
+// new one (the drive showed the leg drivable); a node beside the drive, farther than
+// pass_radius_m, is not joined.
+TEST_F(ServicesNodeStorage, LinksANodeTheDriveWentThrough) {
+  testing::Views views;
+  std::vector<uint32_t> ids;
+  sm::Effect e;
+  e.kind = sm::EffectKind::kStoreNode;
+  e.node = sm::kNoNode;
+  const std::vector<std::pair<double, double>> route = {
+      {1.0, 1.0}, {2.4, 0.9}, {4.2, 2.0}, {3.8, 0.8}, {1.0, 0.7}, {3.0, 3.3}, {1.0, 3.3}};
+  for (const auto& [x, y] : route) {
+    e.travelled_m = std::hypot(x - e.pose.x_m, y - e.pose.y_m);  // driven straight
+    e.pose = {x, y, 0.0};
+    const Result<uint32_t> id = StoreNode(*store_, e, {views.At(x, y, 0.0), "day", 120.0});
+    ASSERT_TRUE(id.ok()) << id.status().ToString();
+    ids.push_back(*id);
+    e.node = *id;
+  }
+  const uint32_t a = ids[0], b = ids[1], c = ids[2], d = ids[3], f = ids[4], g = ids[5], h = ids[6];
+  auto graph = LoadGraph(*store_);
+  ASSERT_TRUE(graph.ok()) << graph.status().ToString();
+  // Driven: a-b-c-d-f-g-h. Near: f is 0.3 m from a. Driven through: d -> f passes b (0.1 m off
+  // the drive), f -> g passes a (0.18 m off, just after leaving f). g -> h passes nothing.
+  std::vector<EdgeView> want{{a, b}, {b, c}, {c, d}, {d, f}, {f, g},
+                             {g, h}, {a, f}, {b, f}, {a, g}};
+  std::sort(want.begin(), want.end());
+  std::vector<EdgeView> got = graph->edges;
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, want);
+
+  // A drive that went round (its path 1.5 x the line) is not that line: d -> f again, through
+  // b's place on the map, gives only the previous node's edge and the near one.
+  e.node = d;
+  e.pose = {1.0, 0.7, 0.0};
+  e.travelled_m = 1.5 * std::hypot(3.8 - 1.0, 0.8 - 0.7);
+  const Result<uint32_t> round = StoreNode(*store_, e, {views.At(1.0, 0.7, 0.0), "day", 120.0});
+  ASSERT_TRUE(round.ok());
+  graph = LoadGraph(*store_);
+  ASSERT_TRUE(graph.ok());
+  size_t to_b = 0;
+  for (const EdgeView& ev : graph->edges)
+    if ((ev.first == b && ev.second == *round) || (ev.first == *round && ev.second == b)) ++to_b;
+  EXPECT_EQ(to_b, 0u);
+  want.push_back({d, *round});
+  want.push_back({a, *round});
+  want.push_back({f, *round});
+
+  // Off: only the previous node's edge.
+  e.node = h;
+  e.pose = {3.9, 0.85, 0.0};  // 0.1 m from d: would be linked to it
+  const Result<uint32_t> k = StoreNode(*store_, e, {views.At(3.9, 0.85, 0.0), "day", 120.0},
+                                       {.link_radius_m = 0, .pass_radius_m = 0});
+  ASSERT_TRUE(k.ok());
+  graph = LoadGraph(*store_);
+  ASSERT_TRUE(graph.ok());
+  EXPECT_EQ(graph->edges.size(), want.size() + 1);
 }
 
 TEST_F(ServicesNodeStorage, AFailedStoreAnswersNotOkAndLosesNothing) {

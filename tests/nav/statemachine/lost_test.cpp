@@ -135,6 +135,23 @@ TEST(LostTest, NothingRecognisedDrivesOnOdometryToANodeThePlannerPicks) {
   EXPECT_EQ(h.s.phase, Phase::kAlignment);  // driven to node 3, not homed onto from here
   EXPECT_EQ(h.s.leg_index, 0);
   EXPECT_EQ(h.s.lost_recoveries, 1);
+
+  // Homing at node 3 fails too: on the guess's route it is passed like a trusted pass-through,
+  // along the edge to the next node, instead of relocalizing where nothing was recognised.
+  h.in.odom.pose = Pose2{0.5, 0.5, M_PI / 4};  // facing node 3
+  h.Steps(h.p.align_hold_cycles + 2);
+  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  h.in.odom.pose = Pose2{0.97, 0.97, M_PI / 4};
+  h.Step();
+  ASSERT_EQ(h.s.phase, Phase::kPoseStabilization);
+  h.ClearEffects();
+  h.SeeNode(3, 5, 0.5);
+  h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+  EXPECT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
+  EXPECT_EQ(h.s.mode, Mode::kNavigating);
+  EXPECT_EQ(h.s.leg_index, 1);
+  EXPECT_EQ(h.s.current_node, 3u);
+  EXPECT_EQ(h.Last(EffectKind::kLocalize), nullptr);
 }
 
 TEST(LostTest, NoRecoveryWithoutAGuessOrWhenSwitchedOff) {

@@ -156,6 +156,27 @@ TEST(PhasesTest, ContourFollowingIsBoundedInTime) {
   EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
 }
 
+// The obstacle (a person) steps out of the way: the robot heads for the target again at once,
+// not after the full bounded follow, which along a corridor wall had led it through the next
+// door. Not in the first contour_leave_min_s, so that a gap does not flip the phase each cycle.
+TEST(PhasesTest, ContourFollowingEndsWhenTheWayToTheTargetClears) {
+  Harness h;
+  h.ToObstacleAvoidance();
+  h.Steps(static_cast<int>(2.0 / Harness::kDt));
+  EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);  // still in the way
+  h.ClearGrid();
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+
+  Harness early;
+  early.ToObstacleAvoidance();
+  early.ClearGrid();
+  early.Steps(static_cast<int>(early.p.contour_leave_min_s / Harness::kDt) - 5);
+  EXPECT_EQ(early.s.phase, Phase::kObstacleAvoidance);
+  early.Steps(10);
+  EXPECT_EQ(early.s.phase, Phase::kGeneralPositioning);
+}
+
 // Following a contour at the follow distance but heading into it (its nearest point 45 deg off
 // the nose on the followed side, outside the follower's front sector): the robot must turn away
 // from it, not creep straight on while the grid's sweep scales its speed down to zero (the
