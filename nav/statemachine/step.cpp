@@ -896,7 +896,8 @@ Twist Stepper::RunObstacleAvoidance(const Target& t) {
   s().avoid_elapsed_s += dt_;
   if (PositioningStalled(t, dist)) return {};
   if (s().avoid_elapsed_s >= p_.contour_follow_timeout_s ||
-      (s().avoid_elapsed_s >= p_.contour_leave_min_s && TargetDirectionClear(t, dist))) {
+      (p_.contour_leave_when_clear && s().avoid_elapsed_s >= p_.contour_leave_min_s &&
+       TargetDirectionClear(t, dist))) {
     EnterPhase(Phase::kGeneralPositioning);  // heading to the target again
     return {};
   }

@@ -161,6 +161,7 @@ TEST(PhasesTest, ContourFollowingIsBoundedInTime) {
 // door. Not in the first contour_leave_min_s, so that a gap does not flip the phase each cycle.
 TEST(PhasesTest, ContourFollowingEndsWhenTheWayToTheTargetClears) {
   Harness h;
+  h.p.contour_leave_when_clear = true;  // opt-in (see Params)
   h.ToObstacleAvoidance();
   h.Steps(static_cast<int>(2.0 / Harness::kDt));
   EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);  // still in the way
@@ -169,12 +170,19 @@ TEST(PhasesTest, ContourFollowingEndsWhenTheWayToTheTargetClears) {
   EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
 
   Harness early;
+  early.p.contour_leave_when_clear = true;
   early.ToObstacleAvoidance();
   early.ClearGrid();
   early.Steps(static_cast<int>(early.p.contour_leave_min_s / Harness::kDt) - 5);
   EXPECT_EQ(early.s.phase, Phase::kObstacleAvoidance);
   early.Steps(10);
   EXPECT_EQ(early.s.phase, Phase::kGeneralPositioning);
+
+  Harness off;  // the default: the paper's bounded follow
+  off.ToObstacleAvoidance();
+  off.ClearGrid();
+  off.Steps(static_cast<int>(2.0 / Harness::kDt));
+  EXPECT_EQ(off.s.phase, Phase::kObstacleAvoidance);
 }
 
 // Following a contour at the follow distance but heading into it (its nearest point 45 deg off
