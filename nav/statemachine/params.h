@@ -51,12 +51,13 @@ struct Params {
   double avoid_trigger_distance_m = 0.75;  // obstacle this close along the path: avoidance
   double gp_gap_steer_radps = 0.4;         // ... unless bending the arc by up to this frees it
   double contour_follow_timeout_s = 6.0;   // the paper's bounded contour following
-  // Opt-in (off): left earlier, after contour_leave_min_s, once the straight path to the target
-  // is free for the trigger distance + contour_leave_margin_m (Stepper::TargetDirectionClear),
-  // as the Bug algorithms leave the boundary. Measured in session 9 and left off: over apartment
-  // seeds 1-5 it traded targets won for targets lost, and it raised the robot-caused contacts
-  // (the office 1 -> 3: the robot leaves a person's outline sooner and passes closer).
-  bool contour_leave_when_clear = false;
+  // ... left earlier, after contour_leave_min_s, once the straight path to the target is free
+  // for the trigger distance + contour_leave_margin_m (Stepper::TargetDirectionClear), as the Bug
+  // algorithms leave the boundary. Session 9: with it off, apartment seeds 1-5 reached 45 of 70
+  // targets (seed 5: 10 of 30, the robot following people's outlines into the wrong rooms), with
+  // it on 66 of 70; it costs contacts (the office 1 -> 3: the robot leaves a person's outline
+  // sooner and passes closer).
+  bool contour_leave_when_clear = true;
   double contour_leave_min_s = 1.0;
   double contour_leave_margin_m = 0.3;
   obstacle::ContourParams contour;

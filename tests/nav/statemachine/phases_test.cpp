@@ -161,7 +161,6 @@ TEST(PhasesTest, ContourFollowingIsBoundedInTime) {
 // door. Not in the first contour_leave_min_s, so that a gap does not flip the phase each cycle.
 TEST(PhasesTest, ContourFollowingEndsWhenTheWayToTheTargetClears) {
   Harness h;
-  h.p.contour_leave_when_clear = true;  // opt-in (see Params)
   h.ToObstacleAvoidance();
   h.Steps(static_cast<int>(2.0 / Harness::kDt));
   EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);  // still in the way
@@ -170,7 +169,6 @@ TEST(PhasesTest, ContourFollowingEndsWhenTheWayToTheTargetClears) {
   EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
 
   Harness early;
-  early.p.contour_leave_when_clear = true;
   early.ToObstacleAvoidance();
   early.ClearGrid();
   early.Steps(static_cast<int>(early.p.contour_leave_min_s / Harness::kDt) - 5);
@@ -178,7 +176,8 @@ TEST(PhasesTest, ContourFollowingEndsWhenTheWayToTheTargetClears) {
   early.Steps(10);
   EXPECT_EQ(early.s.phase, Phase::kGeneralPositioning);
 
-  Harness off;  // the default: the paper's bounded follow
+  Harness off;  // switched off: the paper's bounded follow
+  off.p.contour_leave_when_clear = false;
   off.ToObstacleAvoidance();
   off.ClearGrid();
   off.Steps(static_cast<int>(2.0 / Harness::kDt));
