@@ -66,20 +66,16 @@ Result<uint32_t> StoreNode(storage::MapStore& store, const sm::Effect& e,
       for (const storage::NodeSummary& ns : *nodes) {
         if (prev != nullptr && ns.id == prev->id) continue;
         const double near = std::hypot(ns.pose.x_m - e.pose.x_m, ns.pose.y_m - e.pose.y_m);
-        if (near <= options.link_radius_m) {
-          if (!seen(ns.id)) continue;
-          storage::EdgeRecord er;
-          er.from_node = ns.id;
-          er.to_node = storage::kNewNodeId;
-          edges.push_back(er);
-        } else if (prev != nullptr && PassedThrough(prev->pose, e, ns.pose, options)) {
-          // The drive from the previous node to this one went through that node's place: the
-          // leg from it to the new node is as drivable as the one driven.
-          storage::EdgeRecord er;
-          er.from_node = ns.id;
-          er.to_node = storage::kNewNodeId;
-          edges.push_back(er);
-        }
+        // A nearby node must be seen; one the drive from the previous node went through needs
+        // no view: the leg from it to the new node is as drivable as the one driven.
+        const bool link = near <= options.link_radius_m
+                              ? seen(ns.id)
+                              : prev != nullptr && PassedThrough(prev->pose, e, ns.pose, options);
+        if (!link) continue;
+        storage::EdgeRecord er;
+        er.from_node = ns.id;
+        er.to_node = storage::kNewNodeId;
+        edges.push_back(er);
       }
     }
   }
