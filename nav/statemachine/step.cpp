@@ -170,19 +170,20 @@ class Stepper {
   // map pose is not the robot's.
   bool SettledOffOdometry(const Target& t) const {
     if (out_.state.confirm_node != kNoNode || !OdometryTrusted()) return false;
+    return FarFromOdometry(t.pose, p_.homing_odometry_check_m);
+  }
+  // Whether `node_pose` is farther from the odometry map pose than base_m + the drift allowance
+  // (homing_odometry_check_per_m per metre since the pin).
+  bool FarFromOdometry(const Pose2& node_pose, double base_m) const {
     const Pose2 m = Map();
-    const double bound =
-        p_.homing_odometry_check_m + p_.homing_odometry_check_per_m * out_.state.odom_since_pin_m;
-    return std::hypot(t.pose.x_m - m.x_m, t.pose.y_m - m.y_m) > bound;
+    const double bound = base_m + p_.homing_odometry_check_per_m * out_.state.odom_since_pin_m;
+    return std::hypot(node_pose.x_m - m.x_m, node_pose.y_m - m.y_m) > bound;
   }
   // An accepted localization that trusted odometry puts too far away to believe at once
   // (Params::localize_odometry_check_m); not the node a disputed answer already homed to.
   bool LocalizationDisputed(const LocalizationInput& r) const {
     if (!odom_fresh_ || !OdometryTrusted() || r.node == out_.state.disputed_node) return false;
-    const Pose2 m = Map();
-    const double bound =
-        p_.localize_odometry_check_m + p_.homing_odometry_check_per_m * out_.state.odom_since_pin_m;
-    return std::hypot(r.node_pose.x_m - m.x_m, r.node_pose.y_m - m.y_m) > bound;
+    return FarFromOdometry(r.node_pose, p_.localize_odometry_check_m);
   }
 
   void HandleCommand();
