@@ -1,6 +1,7 @@
 // `omninav-bench localize --world FILE[,FILE...] [--nodes N] [--queries Q] [--light NAME]
-//  [--query-light NAME] [--db PATH] [--max-features F] [--shortlist K] [--prefilter P] [--seed S]
-//  [--json FILE] [--trace FILE] [--verbose]`
+//  [--query-light NAME] [--db PATH] [--max-features F] [--contrast clahe|stretch]
+//  [--min-node-features N] [--shortlist K] [--prefilter P] [--seed S] [--json FILE]
+//  [--trace FILE] [--verbose]`
 //
 // Localization against a map of N nodes rendered in the simulated worlds.
 //
@@ -8,12 +9,18 @@
 // when its recorded parameters differ): node positions on a regular grid over every world's free
 // floor (>= 0.3 m from walls and furniture), the spacing chosen so the worlds together hold N
 // places; each node gets a random heading, the world's people at a random time, and is rendered
-// by the simulator's omnidirectional renderer (default OmniCalibration) in lighting --light,
+// by the simulator's omnidirectional renderer (default OmniCalibration) in lighting --light
+// (people step aside from the robot's body: sim::SteppedAsideFrom),
 // unwrapped and run through nav/vision's FeatureExtractor (SIFT, at most --max-features, on a
-// half-resolution band: detection_scale 0.5). Stored with a 180 x 45 thumbnail as its panorama
-// (the full panorama would add ~30 KB per node and nothing the benchmark reads). Every AddNode is
-// timed (commit included, synchronous=FULL). Then the localization index is built
-// (BuildMapIndex: vocabulary tree 10 x 4 trained on the map's own descriptors).
+// half-resolution band: detection_scale 0.5; contrast normalisation --contrast, default the
+// stretch: with the library's CLAHE, 500 queries at 10,000 nodes gave top-1 98.0 % and one wrong
+// accept, against 99.2 % and none with the stretch, session 10). A place whose view has fewer than
+// --min-node-features features (default the daemon's floor, services::kMinNodeFeatures: a robot
+// refuses to store such a node) is skipped and the next grid place taken, as a robot would move on
+// and add the node elsewhere. Stored with a 180 x 45 thumbnail as its panorama (the full panorama
+// would add ~30 KB per node and nothing the benchmark reads). Every AddNode is timed (commit
+// included, synchronous=FULL). Then the localization index is built (BuildMapIndex: vocabulary tree
+// 10 x 4 trained on the map's own descriptors).
 //
 // Timed: (1) opening the map ready to localize: a read-only open with the integrity page walk
 // deferred (IntegrityCheck::kDeferred: header, schema, blob sizes) plus loading the localizer
@@ -34,6 +41,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -44,6 +52,7 @@
 
 #include "daemon/bench/args.h"
 #include "daemon/bench/bench_command.h"
+#include "daemon/services/node_storage.h"
 #include "drivers/camera/omni_calibration.h"
 #include "drivers/sim/omni_renderer.h"
 #include "drivers/sim/people.h"
@@ -74,12 +83,17 @@ double Pct(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
 }
 
+// The robot's body, as the roam's simulated robot (RobotOptions::robot_radius_m).
+constexpr double kRobotRadiusM = 0.25;
+
 struct Place {
   size_t world = 0;
   sim::Pose2D pose;
 };
 
-// Grid positions over every world's free floor, spacing chosen so that there are >= n.
+// Grid positions over every world's free floor, spacing chosen so that there are >= n, in a
+// random order (which n of them are stored: spread evenly); a few spare places follow the first
+// n, for places whose view is too poor to store.
 std::vector<Place> PlanPlaces(const std::vector<sim::World>& worlds, size_t n, std::mt19937& rng) {
   auto grid = [&](double s) {
     std::vector<Place> out;
@@ -94,24 +108,28 @@ std::vector<Place> PlanPlaces(const std::vector<sim::World>& worlds, size_t n, s
   double lo = 0.05, hi = 5.0;
   for (int i = 0; i < 40; ++i) {
     const double mid = 0.5 * (lo + hi);
-    (grid(mid).size() >= n ? lo : hi) = mid;
+    (grid(mid).size() >= n + n / 20 ? lo : hi) = mid;
   }
   std::vector<Place> places = grid(lo);
-  std::shuffle(places.begin(), places.end(), rng);  // which n of the grid points: spread evenly
-  places.resize(std::min(places.size(), n));
+  std::shuffle(places.begin(), places.end(), rng);
   std::uniform_real_distribution<double> heading(-M_PI, M_PI);
   for (Place& p : places) p.pose.heading_rad = heading(rng);
-  std::sort(places.begin(), places.end(), [](const Place& a, const Place& b) {
+  // Build order: the first n by world and row (neighbours' node ids are close), then the spares.
+  auto by_row = [](const Place& a, const Place& b) {
     return a.world != b.world
                ? a.world < b.world
                : (a.pose.y_m != b.pose.y_m ? a.pose.y_m < b.pose.y_m : a.pose.x_m < b.pose.x_m);
-  });
+  };
+  const auto first_n = places.begin() + static_cast<std::ptrdiff_t>(std::min(places.size(), n));
+  std::sort(places.begin(), first_n, by_row);
   return places;
 }
 
 class ViewMaker {
  public:
-  ViewMaker(const std::vector<sim::World>& worlds, int max_features) : worlds_(worlds) {
+  ViewMaker(const std::vector<sim::World>& worlds, int max_features,
+            FeatureOptions::Contrast contrast)
+      : worlds_(worlds) {
     for (const sim::World& w : worlds) {
       renderers_.emplace_back(w, calib_);
       people_.emplace_back(w);
@@ -121,16 +139,18 @@ class ViewMaker {
     FeatureOptions fo;
     fo.max_features = max_features;
     fo.detection_scale = 0.5;
-    // The localization maps cached by this bench were built with the contrast stretch; homing's
-    // default (CLAHE) was not measured for localization, so it keeps the stretch.
-    fo.contrast = FeatureOptions::Contrast::kStretch;
+    fo.contrast = contrast;
     extractor_ = std::make_unique<FeatureExtractor>(std::move(*FeatureExtractor::Create(fo)));
   }
   Status Make(const Place& p, const std::string& light, double people_time_s, uint64_t noise,
               FeatureSet& out, cv::Mat& panorama) {
     sim::SceneState scene;
     scene.light = light;
-    scene.people = people_[p.world].At(people_time_s);
+    // Nobody stands inside the robot (as in the roam): a walker crossing the node's place would
+    // otherwise put the camera inside a person, a view of clothing no real robot takes.
+    scene.people =
+        sim::SteppedAsideFrom(people_[p.world].At(people_time_s), {p.pose.x_m, p.pose.y_m},
+                              kRobotRadiusM, worlds_[p.world].people.radius_m);
     scene.noise_seed = noise;
     if (Status s = renderers_[p.world].Render(p.pose, scene, raw_); !s.ok()) return s;
     if (Status s = unwrapper_->Unwrap(raw_, panorama); !s.ok()) return s;
@@ -182,17 +202,19 @@ int Fail(const std::string& msg) {
 }
 
 int RunLocalize(const std::vector<std::string>& argv) {
-  auto args = Args::Parse(
-      argv,
-      {"world", "nodes", "queries", "light", "query-light", "db", "max-features", "shortlist",
-       "prefilter", "seed", "json", "trace", "bearing-window-deg", "elevation-window-deg"},
-      {"verbose", "residuals"});
+  auto args =
+      Args::Parse(argv,
+                  {"world", "nodes", "queries", "light", "query-light", "db", "max-features",
+                   "contrast", "min-node-features", "shortlist", "prefilter", "seed", "json",
+                   "trace", "bearing-window-deg", "elevation-window-deg"},
+                  {"verbose", "residuals"});
   if (!args) return Fail(args.status().message());
   if (!args->has("world")) {
     std::fprintf(stderr,
                  "usage: omninav-bench localize --world FILE[,FILE...] [--nodes N] [--queries Q] "
                  "[--light NAME] [--query-light NAME] [--db PATH] [--max-features F] "
-                 "[--shortlist K] [--prefilter P] [--seed S] [--json FILE] [--trace FILE] "
+                 "[--contrast clahe|stretch] [--min-node-features N] [--shortlist K] [--prefilter "
+                 "P] [--seed S] [--json FILE] [--trace FILE] "
                  "[--verbose]\n");
     return 2;
   }
@@ -202,10 +224,22 @@ int RunLocalize(const std::vector<std::string>& argv) {
   auto shortlist = args->integer("shortlist", 8);
   auto prefilter = args->integer("prefilter", 64);
   auto seed = args->integer("seed", 1);
-  for (auto* r : {&nodes_n, &queries_n, &max_features, &shortlist, &prefilter, &seed})
+  auto min_node_features =
+      args->integer("min-node-features", static_cast<long>(services::kMinNodeFeatures));
+  for (auto* r :
+       {&nodes_n, &queries_n, &max_features, &shortlist, &prefilter, &seed, &min_node_features})
     if (!r->ok()) return Fail(r->status().message());
-  if (*nodes_n < 2 || *queries_n < 1 || *max_features < 10 || *shortlist < 1)
-    return Fail("--nodes >= 2, --queries >= 1, --max-features >= 10, --shortlist >= 1");
+  if (*nodes_n < 2 || *queries_n < 1 || *max_features < 10 || *shortlist < 1 ||
+      *min_node_features < 0)
+    return Fail(
+        "--nodes >= 2, --queries >= 1, --max-features >= 10, --shortlist >= 1, "
+        "--min-node-features >= 0");
+  const std::string contrast_name = args->str("contrast", "stretch");
+  if (contrast_name != "clahe" && contrast_name != "stretch")
+    return Fail("--contrast must be clahe or stretch, not '" + contrast_name + "'");
+  const FeatureOptions::Contrast contrast = contrast_name == "clahe"
+                                                ? FeatureOptions::Contrast::kClahe
+                                                : FeatureOptions::Contrast::kStretch;
   const std::string light = args->str("light", "day");
   const std::string query_light = args->str("query-light", light);
 
@@ -230,15 +264,17 @@ int RunLocalize(const std::vector<std::string>& argv) {
       args->str("db", std::string(build_dir ? build_dir : ".") + "/bench-localize-" +
                           std::to_string(*nodes_n) + "-" + light + ".db");
   // What the cached map was made from; a mismatch rebuilds it.
-  const std::string recipe = "worlds=" + world_names + ";nodes=" + std::to_string(*nodes_n) +
-                             ";light=" + light + ";max_features=" + std::to_string(*max_features) +
-                             ";seed=" + std::to_string(*seed) + ";detection_scale=0.5;v1";
+  const std::string recipe =
+      "worlds=" + world_names + ";nodes=" + std::to_string(*nodes_n) + ";light=" + light +
+      ";max_features=" + std::to_string(*max_features) + ";seed=" + std::to_string(*seed) +
+      ";detection_scale=0.5;contrast=" + contrast_name +
+      ";min_node_features=" + std::to_string(*min_node_features) + ";people_step_aside;v3";
 
   std::mt19937 rng(static_cast<uint32_t>(*seed));
   const std::vector<Place> places = PlanPlaces(worlds, static_cast<size_t>(*nodes_n), rng);
   if (places.size() < static_cast<size_t>(*nodes_n))
     return Fail("the worlds' free floor holds only " + std::to_string(places.size()) + " places");
-  ViewMaker views(worlds, static_cast<int>(*max_features));
+  ViewMaker views(worlds, static_cast<int>(*max_features), contrast);
 
   bool cached = false;
   std::vector<double> add_ms;
@@ -272,12 +308,18 @@ int RunLocalize(const std::vector<std::string>& argv) {
     if (Status s = store->SetMetadata("bench_recipe", recipe); !s.ok()) return Fail(s.message());
     std::uniform_real_distribution<double> t_people(0, 600);
     const auto t_build = Clock::now();
-    for (size_t i = 0; i < places.size(); ++i) {
+    size_t stored = 0, skipped = 0;
+    for (size_t i = 0; i < places.size() && stored < static_cast<size_t>(*nodes_n); ++i) {
       FeatureSet fs;
       cv::Mat pano;
       if (Status s = views.Make(places[i], light, t_people(rng), 1000003ull * i + 7, fs, pano);
           !s.ok())
         return Fail(s.message());
+      if (fs.size() < static_cast<size_t>(*min_node_features)) {
+        ++skipped;
+        continue;
+      }
+      ++stored;
       storage::NodeRecord node;
       node.name = worlds[places[i].world].name + "-" + std::to_string(i);
       node.pose = {places[i].pose.x_m, places[i].pose.y_m, places[i].pose.heading_rad};
@@ -292,10 +334,19 @@ int RunLocalize(const std::vector<std::string>& argv) {
       auto id = store->AddNode(node);
       add_ms.push_back(MsSince(t0));
       if (!id) return Fail(id.status().message());
-      if ((i + 1) % 500 == 0)
-        std::printf("  %zu/%zu nodes (%.0f s)\n", i + 1, places.size(), MsSince(t_build) / 1e3);
+      if (stored % 500 == 0)
+        std::printf("  %zu/%lld nodes (%.0f s)\n", stored, static_cast<long long>(*nodes_n),
+                    MsSince(t_build) / 1e3);
       std::fflush(stdout);
     }
+    if (stored < static_cast<size_t>(*nodes_n))
+      return Fail("only " + std::to_string(stored) + " of the " + std::to_string(places.size()) +
+                  " places have a view with >= " + std::to_string(*min_node_features) +
+                  " features");
+    std::printf("localize: %zu places skipped: their view has < %lld features (not stored)\n",
+                skipped, static_cast<long long>(*min_node_features));
+    if (Status s = store->SetMetadata("bench_skipped_places", std::to_string(skipped)); !s.ok())
+      return Fail(s.message());
     const auto t_idx = Clock::now();
     auto rep = localization::BuildMapIndex(*store);
     if (!rep) return Fail(rep.status().message());
@@ -303,8 +354,8 @@ int RunLocalize(const std::vector<std::string>& argv) {
     std::printf(
         "localize: built %s: %zu nodes in %.0f s; index: %zu words from %zu descriptors "
         "in %.1f s\n",
-        db_path.c_str(), places.size(), MsSince(t_build) / 1e3, rep->words,
-        rep->training_descriptors, build_index_ms / 1e3);
+        db_path.c_str(), stored, MsSince(t_build) / 1e3, rep->words, rep->training_descriptors,
+        build_index_ms / 1e3);
     std::printf("  AddNode incl. commit: p50 %.2f ms, p99 %.2f ms, max %.2f ms\n", Pct(add_ms, 0.5),
                 Pct(add_ms, 0.99), Pct(add_ms, 1.0));
     if (Status s = store->SetMetadata("bench_add_node_ms_p50", std::to_string(Pct(add_ms, 0.5)));
@@ -363,7 +414,20 @@ int RunLocalize(const std::vector<std::string>& argv) {
     trace.open(args->str("trace"));
     if (!trace) return Fail("cannot write " + args->str("trace"));
   }
-  std::uniform_int_distribution<size_t> pick(0, places.size() - 1);
+  // Which place each stored node was rendered at: its name ends in the place's index (the
+  // cached map's too; skipped places left gaps).
+  std::vector<size_t> place_of(summaries->size());
+  for (size_t j = 0; j < summaries->size(); ++j) {
+    const std::string& name = (*summaries)[j].name;
+    const size_t dash = name.rfind('-');
+    char* end = nullptr;
+    const unsigned long i =
+        dash == std::string::npos ? 0 : std::strtoul(name.c_str() + dash + 1, &end, 10);
+    if (dash == std::string::npos || end == nullptr || *end != '\0' || i >= places.size())
+      return Fail(db_path + ": node '" + name + "' is not one of this benchmark's places");
+    place_of[j] = i;
+  }
+  std::uniform_int_distribution<size_t> pick(0, summaries->size() - 1);
   std::uniform_real_distribution<double> heading(-M_PI, M_PI), t_people(600, 1200);
   std::unordered_map<int64_t, size_t> at;  // node id -> index in *summaries
   for (size_t i = 0; i < summaries->size(); ++i) at[(*summaries)[i].id] = i;
@@ -374,7 +438,7 @@ int RunLocalize(const std::vector<std::string>& argv) {
   double features_sum = 0;
   for (long q = 0; q < *queries_n; ++q) {
     const size_t k = pick(query_rng);
-    Place p = places[k];
+    Place p = places[place_of[k]];
     p.pose.heading_rad = heading(query_rng);
     FeatureSet fs;
     cv::Mat pano;
@@ -439,10 +503,10 @@ int RunLocalize(const std::vector<std::string>& argv) {
     if (args->has("residuals")) {
       size_t nearest = k;
       double nearest_m = 1e9;
-      for (size_t i = 0; i < places.size(); ++i) {
-        const double d =
-            std::hypot(places[i].pose.x_m - p.pose.x_m, places[i].pose.y_m - p.pose.y_m);
-        if (i != k && places[i].world == p.world && d < nearest_m) nearest_m = d, nearest = i;
+      for (size_t j = 0; j < place_of.size(); ++j) {
+        const Place& o = places[place_of[j]];
+        const double d = std::hypot(o.pose.x_m - p.pose.x_m, o.pose.y_m - p.pose.y_m);
+        if (j != k && o.world == p.world && d < nearest_m) nearest_m = d, nearest = j;
       }
       auto own = store->GetFeatures(truth);
       auto next = store->GetFeatures((*summaries)[nearest].id);
@@ -499,6 +563,8 @@ int RunLocalize(const std::vector<std::string>& argv) {
                         {"in_shortlist", in_shortlist / nq},
                         {"accepted", accepted / nq},
                         {"wrong_accepted", wrong_accepted},
+                        {"contrast", contrast_name},
+                        {"min_node_features", *min_node_features},
                         {"shortlist", *shortlist},
                         {"prefilter", *prefilter},
                         {"features_per_query", features_sum / nq},
@@ -510,6 +576,8 @@ int RunLocalize(const std::vector<std::string>& argv) {
                         {"map_bytes", store->opened_info().size_bytes},
                         {"db", db_path},
                         {"cached_map", cached}};
+    if (meta && meta->count("bench_skipped_places"))
+      j["skipped_places"] = std::stol(meta->at("bench_skipped_places"));
     if (meta && meta->count("bench_add_node_ms_p99")) {
       j["add_node_ms_p50"] = std::stod(meta->at("bench_add_node_ms_p50"));
       j["add_node_ms_p99"] = std::stod(meta->at("bench_add_node_ms_p99"));
