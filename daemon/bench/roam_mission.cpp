@@ -77,7 +77,11 @@ sm::Params MissionParams() {
   p.homing_done_exit_error = 0.05;
   p.homing_speed_gain = 0.6;
   p.homing_max_speed_mps = 0.15;
-  p.homing_min_matches = 20;
+  // The product's floor (etc/omninav.toml) and localization's acceptance floor. It was 20 here:
+  // the apartment's bare bedroom node validates with 13 matches at its own place, so homing
+  // onto it counted as lost even on arrival (seed 3: settled 2.6 cm off it with 19 matches, then
+  // relocalize_exhausted). Seeds 1-4 and 6, 10 targets: 48 of 50 reached, against 47 with 20.
+  p.homing_min_matches = 12;
   p.final_heading_tolerance_rad = 0.02;
   return p;
 }

@@ -194,6 +194,10 @@ class Stepper {
   void RelocalizeKeepingGoal();
   void StartPlanning(bool from_pose = false);
   void StartPlanningFromPose();
+  // Lost recovery: on a mission, with odometry's guess of the pose and recoveries left for this
+  // goal, drive on that guess to a well-seen node near it (StartPlanningFromPose). False, and
+  // nothing done, otherwise.
+  bool TryLostRecovery(Reason why);
   void RequestLocalization();
   // ResetFault: resumes the interrupted leg on the odometry map pose; false (nothing done) when
   // odometry is no longer trusted or the fault did not interrupt a motion phase.
@@ -454,6 +458,21 @@ void Stepper::StartPlanningFromPose() {
   s().on_recovery_route = true;
 }
 
+bool Stepper::TryLostRecovery(Reason why) {
+  if (!s().has_goal || !s().map_pose_known || !odom_fresh_ ||
+      s().lost_recoveries >= p_.lost_recovery_max_attempts)
+    return false;
+  ++s().lost_recoveries;
+  s().relocalize_attempts = 0;
+  // Whatever was being confirmed or fallen back to is moot: the route starts from the guess.
+  s().disputed_node = kNoNode;
+  s().fallback_node = kNoNode;
+  s().reason = why;
+  Log(Event::kLostRecovery, why);
+  StartPlanningFromPose();
+  return true;
+}
+
 void Stepper::RelocalizeKeepingGoal() {
   const uint32_t goal = s().goal_node;
   StartLocalizing();
@@ -545,6 +564,11 @@ void Stepper::HomingFailed(const Target& t, bool approach_stalled) {
   }
   ++s().relocalize_attempts;
   if (s().relocalize_attempts > p_.relocalize_max_attempts) {
+    // Homing and localization both failed here every time: at night in the apartment the robot
+    // stood 3 m from its goal, its odometry pose right, and retried the same view until the
+    // goal was given up (homing onto the fallback node saw 7-11 matches, localization stayed
+    // ambiguous). Moving on the odometry guess to a node that is well seen gives a new view.
+    if (TryLostRecovery(Reason::kHomingFailed)) return;
     EnterMode(Mode::kReady, Reason::kRelocalizeExhausted);
     return;
   }
@@ -710,17 +734,11 @@ Twist Stepper::RunLocalizing() {
         ++s().relocalize_attempts;
         s().localize_retry_in_s = p_.relocalize_retry_delay_s;
         s().reason = Reason::kLocalizationFailed;
-      } else if (s().has_goal && s().map_pose_known && odom_fresh_ &&
-                 s().lost_recoveries < p_.lost_recovery_max_attempts) {
+      } else if (TryLostRecovery(Reason::kLocalizationFailed)) {
         // Nothing here is recognised, and giving up leaves the robot in that place for every
         // later goal (the apartment's bare bedroom took the last 75 targets of a 100-target
         // roam). Odometry since the last pin is still the best guess of the pose: drive on it
         // to a well-seen node near that guess and home there (Effect::kPlanRoute from a pose).
-        ++s().lost_recoveries;
-        s().relocalize_attempts = 0;
-        s().reason = Reason::kLocalizationFailed;
-        Log(Event::kLostRecovery, Reason::kLocalizationFailed);
-        StartPlanningFromPose();
       } else {
         EnterMode(Mode::kReady, Reason::kLocalizationFailed);
       }

@@ -154,6 +154,34 @@ TEST(LostTest, NothingRecognisedDrivesOnOdometryToANodeThePlannerPicks) {
   EXPECT_EQ(h.Last(EffectKind::kLocalize), nullptr);
 }
 
+TEST(LostTest, HomingThatFailsOutOfAttemptsDrivesOnTheGuessToANodeThePlannerPicks) {
+  Harness h;
+  h.p.relocalize_max_attempts = 0;  // this homing failure is the last attempt
+  h.ToPoseStabilization();
+  h.SeeNode(2, 5, 0.5);
+  h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+  ASSERT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
+  ASSERT_NE(h.LastEvent(Event::kLostRecovery), nullptr);
+  EXPECT_EQ(h.s.mode, Mode::kNavigating);
+  EXPECT_EQ(h.s.phase, Phase::kPlanning);
+  EXPECT_EQ(h.s.lost_recoveries, 1);
+  const Effect plan = h.Get(EffectKind::kPlanRoute);
+  EXPECT_EQ(plan.node, kNoNode);
+  EXPECT_EQ(plan.other_node, 2u);
+  EXPECT_LT(Distance(plan.pose, MapPose(h.s, h.in.odom.pose)), 1e-9);
+
+  // Out of recoveries too: the goal is given up.
+  h.p.lost_recovery_max_attempts = 1;
+  h.SendRoute(h.OneLegRoute(Pose2{2, 0, 0}));  // the planner's route to the goal, node 2
+  h.in.odom.pose = Pose2{1.95, 0, 0};
+  for (int i = 0; i < 400 && h.s.phase != Phase::kPoseStabilization; ++i) h.Step();
+  ASSERT_EQ(h.s.phase, Phase::kPoseStabilization);
+  h.SeeNode(2, 5, 0.5);
+  h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+  EXPECT_EQ(h.s.mode, Mode::kReady);
+  EXPECT_EQ(h.s.reason, Reason::kRelocalizeExhausted);
+}
+
 TEST(LostTest, NoRecoveryWithoutAGuessOrWhenSwitchedOff) {
   for (const bool switched_off : {false, true}) {
     SCOPED_TRACE(switched_off ? "switched off" : "never localized");

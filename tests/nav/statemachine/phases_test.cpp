@@ -530,7 +530,8 @@ TEST(PhasesTest, HomingFailureRelocalizesAndReplans) {
 TEST(PhasesTest, RelocalizationAttemptsAreBounded) {
   Harness h;
   h.p.relocalize_max_attempts = 1;
-  h.p.odometry_trust_distance_m = 0;  // no driving on by odometry: every failure relocalizes
+  h.p.odometry_trust_distance_m = 0;   // no driving on by odometry: every failure relocalizes
+  h.p.lost_recovery_max_attempts = 0;  // bounded too: LostTest
   h.ToPoseStabilization();
   h.p.stabilize_at_start = true;
   for (int attempt = 0; attempt < 2; ++attempt) {
