@@ -201,7 +201,8 @@ void RoamMission::Vision() {
     }
   }
   if (n == nullptr) return;
-  in_.visual = services::ToVisualInput(Observe(*cur, n->features), target, robot_->now());
+  in_.visual = services::ToVisualInput(Observe(*cur, n->features), target, robot_->now(),
+                                       n->scored ? n->score_matches : 0);
 }
 
 namespace {

@@ -24,10 +24,12 @@ Observation Observe(const FeatureSet& cur, const FeatureSet& ref) {
   return o;
 }
 
-sm::VisualInput ToVisualInput(const Observation& o, uint32_t node, Timestamp stamp) {
+sm::VisualInput ToVisualInput(const Observation& o, uint32_t node, Timestamp stamp,
+                              int32_t reference_matches) {
   sm::VisualInput v{};
   v.valid = true;
   v.node = node;
+  v.node_reference_matches = reference_matches;
   v.positive_matches = o.positive;
   v.match_ratio = static_cast<float>(o.ratio);
   v.stamp = stamp;

@@ -33,6 +33,8 @@ Observation Observe(const FeatureSet& current, const FeatureSet& reference);
 
 // The state machine's view of `o` against `node`, stamped with the frame's exposure time. Without
 // a home vector the observation counts as no match (homing error 1), so homing holds.
-sm::VisualInput ToVisualInput(const Observation& o, uint32_t node, Timestamp stamp);
+// `reference_matches`: what the node's own place gave when it was scored (0: not known).
+sm::VisualInput ToVisualInput(const Observation& o, uint32_t node, Timestamp stamp,
+                              int32_t reference_matches = 0);
 
 }  // namespace omninav::services

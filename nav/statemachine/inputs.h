@@ -49,7 +49,11 @@ struct VisualInput {
   float rotation_rad = 0;
   bool rotation_valid = false;
   float homing_error = 0;  // image error (dimensionless); 0 at the node
-  Timestamp stamp{0};      // exposure time of the panorama
+  // Positive matches the node's own place gave when it was scored at teaching (the waypoint
+  // score's view, taken a little way from the node); 0 when not known. See
+  // Params::homing_done_min_matches.
+  int32_t node_reference_matches = 0;
+  Timestamp stamp{0};  // exposure time of the panorama
 };
 
 // Motor drives as the CiA 402 master sees them.

@@ -71,6 +71,9 @@ Status Params::Validate() const {
   OMNI_REQUIRE(homing_done_hold_cycles >= 1, "homing_done_hold_cycles");
   OMNI_REQUIRE(homing_done_hold_frames >= 1, "homing_done_hold_frames");
   OMNI_REQUIRE(homing_min_matches >= 0, "homing_min_matches");
+  OMNI_REQUIRE(homing_done_min_matches >= 0, "homing_done_min_matches");
+  OMNI_REQUIRE(homing_done_reference_fraction >= 0 && homing_done_reference_fraction <= 1,
+               "homing_done_reference_fraction");
   OMNI_REQUIRE(Positive(homing_fail_timeout_s), "homing_fail_timeout_s");
   OMNI_REQUIRE(Positive(homing_timeout_s), "homing_timeout_s");
   OMNI_REQUIRE(Positive(waypoint_done_enter_error), "waypoint_done_enter_error");

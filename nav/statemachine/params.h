@@ -88,7 +88,16 @@ struct Params {
   // wrong (a corridor's few, symmetric features: a final alignment was seen 56 deg off), and the
   // map heading is kept. Localization from 0.8 m off a node left the map heading 18-25 deg off.
   double pin_heading_max_correction_rad = 0.6;
-  int homing_min_matches = 20;         // fewer positive matches count as "lost"
+  int homing_min_matches = 20;  // fewer positive matches count as "lost"
+  // Arrival at a stop (not at a node the route passes) is certified only on a view that sees
+  // the node about as well as its own place did:
+  // at least homing_done_reference_fraction of VisualInput::node_reference_matches, capped at
+  // homing_done_min_matches and never below homing_min_matches (unknown reference: that floor).
+  // A weaker view still steers. Why: the apartment's node 16 (53 matches at teaching) was
+  // reported reached 18 cm off on 13 matches, while the bare node 15 gives only 13-17 at its
+  // own place and must be certifiable on them.
+  int homing_done_min_matches = 20;
+  double homing_done_reference_fraction = 0.8;
   double homing_fail_timeout_s = 5.0;  // lost this long (or camera stale this long): failure
   double homing_timeout_s = 60.0;      // not converged by then: failure
   // A node the route only passes through needs homing only to re-anchor odometry, not to

@@ -198,6 +198,8 @@ class Stepper {
   // goal, drive on that guess to a well-seen node near it (StartPlanningFromPose). False, and
   // nothing done, otherwise.
   bool TryLostRecovery(Reason why);
+  // The positive matches a view of the node needs to certify arrival (Params).
+  int DoneMinMatches(const VisualInput& v) const;
   void RequestLocalization();
   // ResetFault: resumes the interrupted leg on the odometry map pose; false (nothing done) when
   // odometry is no longer trusted or the fault did not interrupt a motion phase.
@@ -456,6 +458,13 @@ void Stepper::StartPlanningFromPose() {
   StartPlanning(/*from_pose=*/true);
   s().skip_start_homing = true;
   s().on_recovery_route = true;
+}
+
+int Stepper::DoneMinMatches(const VisualInput& v) const {
+  if (v.node_reference_matches <= 0) return p_.homing_min_matches;
+  const int relative = static_cast<int>(
+      std::ceil(p_.homing_done_reference_fraction * static_cast<double>(v.node_reference_matches)));
+  return std::max(p_.homing_min_matches, std::min(p_.homing_done_min_matches, relative));
 }
 
 bool Stepper::TryLostRecovery(Reason why) {
@@ -990,9 +999,12 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   const double exit = t.pass_through ? p_.waypoint_done_exit_error : p_.homing_done_exit_error;
   const bool new_frame = v.stamp != s().last_homing_frame;
   s().last_homing_frame = v.stamp;
-  if (err <= enter) {
+  // A weak view steers but does not certify arrival at a stop (Params::homing_done_min_matches).
+  // A node the route passes only re-anchors odometry: its homing is not held up by this.
+  const bool certifiable = t.pass_through || v.positive_matches >= DoneMinMatches(v);
+  if (err <= enter && certifiable) {
     s().settled = true;
-  } else if (err > exit) {
+  } else if (err > exit || !certifiable) {
     s().settled = false;
     s().converged_cycles = 0;
     s().converged_frames = 0;

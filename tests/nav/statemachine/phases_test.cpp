@@ -550,6 +550,32 @@ TEST(PhasesTest, RelocalizationAttemptsAreBounded) {
   EXPECT_EQ(h.s.reason, Reason::kRelocalizeExhausted);
 }
 
+TEST(PhasesTest, AWeakViewSteersButDoesNotCertifyArrival) {
+  Harness h;
+  h.p.homing_min_matches = 12;
+  h.ToPoseStabilization();
+  h.in.visual.node_reference_matches = 53;  // what the node's own place gave at teaching
+  h.SeeNode(2, 14, 0.0);                    // the image error's minimum, on a weak view
+  h.Steps(h.p.homing_done_hold_cycles * 4);
+  EXPECT_FALSE(h.s.settled);
+  EXPECT_FALSE(h.s.final_align);
+  EXPECT_EQ(h.s.phase, Phase::kPoseStabilization);
+  EXPECT_EQ(h.LastEvent(Event::kHomingFailed), nullptr);  // not lost either: 14 >= 12
+  h.SeeNode(2, 45, 0.0);
+  h.Steps(h.p.homing_done_hold_cycles + 2);
+  EXPECT_TRUE(h.s.final_align);
+}
+
+TEST(PhasesTest, ABareNodeIsCertifiedOnWhatItsOwnPlaceGave) {
+  Harness h;
+  h.p.homing_min_matches = 12;
+  h.ToPoseStabilization();
+  h.in.visual.node_reference_matches = 13;  // a bare node: 13 matches at its own place
+  h.SeeNode(2, 14, 0.0);
+  h.Steps(h.p.homing_done_hold_cycles + 2);
+  EXPECT_TRUE(h.s.final_align);
+}
+
 TEST(PhasesTest, ShortCameraDropoutIsSurvived) {
   Harness h;
   h.ToPoseStabilization();
