@@ -90,9 +90,9 @@ struct Params {
   double pin_heading_max_correction_rad = 0.6;
   int homing_min_matches = 20;  // fewer positive matches count as "lost"
   // Arrival at a stop (not at a node the route passes) is certified only on a view that sees
-  // the node about as well as its own place did:
-  // at least homing_done_reference_fraction of VisualInput::node_reference_matches, capped at
-  // homing_done_min_matches and never below homing_min_matches (unknown reference: that floor).
+  // the node about as well as its own place did: at least homing_done_reference_fraction of
+  // VisualInput::node_reference_matches, capped at homing_done_min_matches and never below
+  // homing_min_matches (unknown reference: that floor).
   // A weaker view still steers. Why: the apartment's node 16 (53 matches at teaching) was
   // reported reached 18 cm off on 13 matches, while the bare node 15 gives only 13-17 at its
   // own place and must be certifiable on them.

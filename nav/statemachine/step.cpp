@@ -476,8 +476,7 @@ bool Stepper::TryLostRecovery(Reason why) {
   // Whatever was being confirmed or fallen back to is moot: the route starts from the guess.
   s().disputed_node = kNoNode;
   s().fallback_node = kNoNode;
-  s().reason = why;
-  Log(Event::kLostRecovery, why);
+  Log(Event::kLostRecovery, why);  // the reason is the event's: planning clears State::reason
   StartPlanningFromPose();
   return true;
 }
