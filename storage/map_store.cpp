@@ -265,6 +265,12 @@ Result<NodeRecord> MapStore::GetNode(int64_t id) {
 }
 
 Result<FeatureSet> MapStore::GetFeatures(int64_t id) {
+  auto r = GetNodeWithoutPanorama(id);
+  if (!r) return r.take_status();
+  return std::move(r->features);
+}
+
+Result<NodeRecord> MapStore::GetNodeWithoutPanorama(int64_t id) {
   // Same column order as kNodeColumns up to capture_json, but the panorama is not read at all
   // (SQLite does not load an unreferenced trailing blob's overflow pages).
   auto cached = Cached(kSelectFeaturesSql);
@@ -279,9 +285,7 @@ Result<FeatureSet> MapStore::GetFeatures(int64_t id) {
   auto row = st.Step();
   if (!row) return row.take_status();
   if (!*row) return Status(ENOENT, NodeWhat(id) + " not found");
-  auto r = ReadNodeRow(st, false);
-  if (!r) return r.take_status();
-  return std::move(r->features);
+  return ReadNodeRow(st, false);
 }
 
 Result<SqliteStatement*> MapStore::Cached(CachedSql which) {

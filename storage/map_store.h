@@ -65,6 +65,9 @@ class MapStore {
   Result<NodeRecord> GetNode(int64_t id);
   // Only the features (for matching a shortlist): no panorama decode.
   Result<FeatureSet> GetFeatures(int64_t id);
+  // Everything but the panorama PNG (features, score, histogram, capture conditions): what the
+  // daemon's catalog holds of every node.
+  Result<NodeRecord> GetNodeWithoutPanorama(int64_t id);
   Result<std::vector<NodeSummary>> ListNodes();
   Result<int64_t> CountNodes();
   Status RenameNode(int64_t id, const std::string& new_name);

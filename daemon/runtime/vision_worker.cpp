@@ -83,7 +83,7 @@ void VisionWorker::Process(const Frame& frame) {
   if (target != sm::kNoNode) {
     if (const services::LoadedNode* n = snap->Find(target)) {
       const services::Observation o = services::Observe(*cur, n->features);
-      p_.visual.write(services::ToVisualInput(o, target, frame.stamp));
+      p_.visual.write(services::ToVisualInput(o, target, frame.stamp, n->score_matches));
       status_.matches = o.positive;
       if (target != logged_target_) {
         OMNI_INFO(kLog, "matching node %u (%zu stored features): %d positive of %zu current",

@@ -115,9 +115,12 @@ Result<LoadedGraph> LoadGraph(storage::MapStore& store) {
     n.name = ns.name;
     n.map_pose = {ns.pose.x_m, ns.pose.y_m, ns.pose.theta_rad};
     n.score = ns.score;
-    auto f = store.GetFeatures(ns.id);
-    if (!f.ok()) return f.status();
-    n.features = std::move(*f);
+    auto r = store.GetNodeWithoutPanorama(ns.id);
+    if (!r.ok()) return r.status();
+    double matches = 0;
+    for (float c : r->histogram) matches += static_cast<double>(c);
+    n.score_matches = static_cast<int32_t>(std::lround(matches));
+    n.features = std::move(r->features);
     g.nodes.push_back(std::move(n));
   }
   auto edges = store.ListEdges();

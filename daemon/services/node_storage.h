@@ -83,6 +83,10 @@ struct LoadedNode {
   std::string name;
   sm::Pose2 map_pose;
   double score = 0;
+  // Positive matches of the view the score came from (the sum of its stored bearing histogram);
+  // 0 when the node was never scored. Homing certifies arrival against it
+  // (VisualInput::node_reference_matches).
+  int32_t score_matches = 0;
   FeatureSet features;
 };
 struct LoadedGraph {

@@ -68,6 +68,11 @@ TEST_F(ServicesNodeStorage, StoresConnectsScoresAndLoadsBack) {
   EXPECT_EQ(g->nodes[0].features.size(), fa.size());
   EXPECT_DOUBLE_EQ(g->nodes[1].map_pose.x_m, 3.8);
   EXPECT_DOUBLE_EQ(g->nodes[1].score, s.score.entropy);
+  // The scoring view's match count comes back with it (homing's arrival reference); a node never
+  // scored has none.
+  EXPECT_EQ(g->nodes[1].score_matches, static_cast<int32_t>(s.score.matches));
+  EXPECT_GT(g->nodes[1].score_matches, 0);
+  EXPECT_EQ(g->nodes[0].score_matches, 0);
   ASSERT_EQ(g->edges.size(), 1u);
   EXPECT_EQ(g->edges[0], (EdgeView{*a, *b}));
   const auto views_of = ViewsOf(g->nodes);
