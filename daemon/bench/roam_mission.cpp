@@ -372,13 +372,14 @@ void RoamMission::Cycle() {
     const RoamRobot::Contact& c = robot_->contacts()[contacts_logged_++];
     if (!log) continue;
     const std::string p = PhaseLabel(state_);
-    char line[200];
+    char line[260];
     std::snprintf(
         line, sizeof line,
-        "  CONTACT with %s at %.2f s, robot at (%.2f, %.2f) %.2f m/s (%.2f m/s toward), %s%s",
+        "  CONTACT with %s at %.2f s, robot at (%.2f, %.2f) %.2f m/s (%.2f m/s toward), person "
+        "at %.0f deg closing %.2f m/s, %d grid cells there, head at %.0f deg, %s%s",
         c.person ? "a person" : "a wall/box", c.t_s, c.x_m, c.y_m, c.robot_speed_mps, c.toward_mps,
-        p.c_str(),
-        c.person && c.toward_mps < RoamRobot::kRobotCausedMps ? " (walked into the robot)" : "");
+        c.bearing_rad * 180 / M_PI, c.person_toward_mps, c.grid_cells, c.pan_rad * 180 / M_PI,
+        p.c_str(), c.robot_caused ? "" : " (walked into the robot)");
     log(line);
   }
   if (robot_->sim_seconds() >= next_traj_s_) {

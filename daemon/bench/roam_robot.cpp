@@ -147,7 +147,8 @@ void RoamRobot::IntegratePose() {
   if (c_next < r && c_next < c_now) {
     if (!in_contact_) {
       ++collisions_;
-      contacts_.push_back({sim_seconds(), false, pose_.x_m, pose_.y_m, ds / dt, ds / dt});
+      contacts_.push_back(
+          {sim_seconds(), false, pose_.x_m, pose_.y_m, ds / dt, ds / dt, 0, 0, true});
     }
     in_contact_ = true;
     next.x_m = pose_.x_m;
@@ -159,28 +160,44 @@ void RoamRobot::IntegratePose() {
   // People: a contact caused by the robot is one where the robot moves toward the person.
   if (++ticks_ % 10 == 0 && std::fabs(ds) > 1e-6) {
     bool touching = false;
-    double toward_mps = 0;
+    double toward_mps = 0, person_toward_mps = 0, bearing_rad = 0;
     const double reach = r + world_.people.radius_m;
-    for (const sim::PersonState& p : AllPeople()) {
+    const std::vector<sim::PersonState> now = AllPeople();
+    std::vector<sim::PersonState> before;  // 0.1 s ago, for the walkers' own velocity
+    for (const sim::PersonState& p : now) {
       const double dx = p.position.x - pose_.x_m, dy = p.position.y - pose_.y_m;
       const double d = std::hypot(dx, dy);
+      if (d >= reach || d < 1e-9) continue;
       // The robot's velocity component toward the person's centre.
       const double toward =
-          d > 1e-9 ? (ds / dt) *
-                         (dx * std::cos(pose_.heading_rad) + dy * std::sin(pose_.heading_rad)) / d
-                   : 0.0;
-      if (d < reach && toward > 0) {
-        touching = true;
-        toward_mps = std::max(toward_mps, toward);
+          (ds / dt) * (dx * std::cos(pose_.heading_rad) + dy * std::sin(pose_.heading_rad)) / d;
+      if (toward <= 0) continue;
+      touching = true;
+      if (toward < toward_mps) continue;
+      toward_mps = toward;
+      bearing_rad = std::remainder(std::atan2(dy, dx) - pose_.heading_rad, 2 * M_PI);
+      person_toward_mps = 0;
+      if (before.empty()) before = people_.At(std::max(0.0, sim_seconds() - 0.1));
+      for (const sim::PersonState& q : before) {
+        if (q.id != p.id) continue;
+        const double vx = (p.position.x - q.position.x) / 0.1;
+        const double vy = (p.position.y - q.position.y) / 0.1;
+        person_toward_mps = -(vx * dx + vy * dy) / d;
       }
     }
     if (touching && !in_person_contact_) {
-      if (toward_mps >= kRobotCausedMps) {
+      const bool robot_caused = RobotCaused(toward_mps, person_toward_mps, bearing_rad);
+      if (robot_caused) {
         ++people_contacts_;
       } else {
         ++people_touches_;
       }
-      contacts_.push_back({sim_seconds(), true, pose_.x_m, pose_.y_m, ds / dt, toward_mps});
+      if (toward_mps >= kRobotCausedMps) ++people_contacts_moving_;
+      const sim::Vec2 at{pose_.x_m + reach * std::cos(pose_.heading_rad + bearing_rad),
+                         pose_.y_m + reach * std::sin(pose_.heading_rad + bearing_rad)};
+      contacts_.push_back({sim_seconds(), true, pose_.x_m, pose_.y_m, ds / dt, toward_mps,
+                           person_toward_mps, bearing_rad, robot_caused,
+                           GridCellsNear(at, world_.people.radius_m + 0.05), last_pan_rad_});
     }
     in_person_contact_ = touching;
   }
@@ -205,7 +222,26 @@ Result<FeatureSet> RoamRobot::CaptureFeatures(cv::Mat* panorama) {
   return extractor_->Extract(pano_, unwrapper_->geometry());
 }
 
+int RoamRobot::GridCellsNear(sim::Vec2 at, double radius_m) const {
+  // World -> robot frame (true pose) -> odometry frame (the robot's own pose estimate).
+  const double wx = at.x - pose_.x_m, wy = at.y - pose_.y_m;
+  const double c = std::cos(pose_.heading_rad), s = std::sin(pose_.heading_rad);
+  const double rx = c * wx + s * wy, ry = -s * wx + c * wy;
+  const motor::Odometry od = master_->odometry();
+  const double ox = od.x_m + std::cos(od.theta_rad) * rx - std::sin(od.theta_rad) * ry;
+  const double oy = od.y_m + std::sin(od.theta_rad) * rx + std::cos(od.theta_rad) * ry;
+  const obstacle::ObstacleSnapshot g = mapper_->Snapshot();
+  int n = 0;
+  for (int iy = 0; iy < g.size(); ++iy)
+    for (int ix = 0; ix < g.size(); ++ix)
+      if (g.occupied(ix, iy) &&
+          std::hypot(g.CellCentreX(ix) - ox, g.CellCentreY(iy) - oy) <= radius_m)
+        ++n;
+  return n;
+}
+
 Status RoamRobot::CaptureStereo(double pan_rad) {
+  last_pan_rad_ = pan_rad;
   sim::SceneState scene;
   scene.light = light_;
   scene.people = sim::SteppedAsideFrom(AllPeople(), {pose_.x_m, pose_.y_m}, opt_.robot_radius_m,

@@ -16,6 +16,7 @@
 // Thread-safety: one thread.
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -71,21 +72,39 @@ class RoamRobot {
   double true_speed_mps() const { return true_v_; }
   double true_turn_radps() const { return true_w_; }
   std::vector<sim::PersonState> people() { return people_.At(sim_seconds()); }
-  // Static (walls, boxes) and people collisions the robot drove into since the start. A
-  // contact with a person counts as the robot's when the robot was moving toward the person at
-  // kRobotCausedMps or more; a walker bumping into a robot that stands or creeps (homing
-  // settles at a few mm/s) is counted apart, in people_touches().
+  // Static (walls, boxes) and people collisions the robot drove into since the start. The
+  // walkers are blind (their schedules ignore the robot), so who caused a contact with a person
+  // is decided from the motion at the moment of touching: the robot did when it was moving toward
+  // the person at kRobotCausedMps or more and either the person was ahead (within kAheadRad of
+  // the heading, where the stereo head looks and the robot must stop) or the robot closed the gap
+  // at least as fast as the person did. A walker who came in from the side or from behind faster
+  // than the robot approached, or walked into a standing or creeping robot (homing settles at a
+  // few mm/s), is counted apart, in people_touches(). people_contacts_moving() counts, as
+  // before session 11, every contact with the robot moving toward the person at kRobotCausedMps.
   static constexpr double kRobotCausedMps = 0.05;
+  static constexpr double kAheadRad = 30.0 * M_PI / 180.0;
+  static bool RobotCaused(double robot_toward_mps, double person_toward_mps, double bearing_rad) {
+    return robot_toward_mps >= kRobotCausedMps &&
+           (std::fabs(bearing_rad) <= kAheadRad || robot_toward_mps >= person_toward_mps);
+  }
   int collisions() const { return collisions_; }
   int people_contacts() const { return people_contacts_; }
   int people_touches() const { return people_touches_; }
+  int people_contacts_moving() const { return people_contacts_moving_; }
   // Each counted contact, for the log (why it happened matters more than how many).
   struct Contact {
     double t_s = 0;
     bool person = false;
     double x_m = 0, y_m = 0;  // robot
     double robot_speed_mps = 0;
-    double toward_mps = 0;  // the robot's speed toward the person
+    double toward_mps = 0;         // the robot's speed toward the person
+    double person_toward_mps = 0;  // the person's speed toward the robot (walkers: 0.1 s diff)
+    double bearing_rad = 0;        // the person's bearing in the robot frame (0 = straight ahead)
+    bool robot_caused = false;     // RobotCaused(); walls and boxes always
+    // What the robot knew: occupied grid cells within the person's radius + 5 cm of the person
+    // (the grid's odometry frame, placed through the robot's own pose) and the head's last pan.
+    int grid_cells = 0;
+    double pan_rad = 0;
   };
   const std::vector<Contact>& contacts() const { return contacts_; }
 
@@ -120,6 +139,8 @@ class RoamRobot {
   RoamRobot(sim::World world, const RobotOptions& options);
   std::vector<sim::PersonState> AllPeople();
   void IntegratePose();
+  // Occupied cells of the obstacle grid within radius_m of world point `at` (see Contact).
+  int GridCellsNear(sim::Vec2 at, double radius_m) const;
 
   sim::World world_;
   RobotOptions opt_;
@@ -147,12 +168,13 @@ class RoamRobot {
   sim::StereoFrame stereo_frame_;
   cv::Mat disparity_;
   uint64_t frame_ = 0;
+  double last_pan_rad_ = 0;
   uint64_t ticks_ = 0;
 
   sim::Pose2D pose_;
   double last_ground_l_ = 0, last_ground_r_ = 0;
   double true_v_ = 0, true_w_ = 0;
-  int collisions_ = 0, people_contacts_ = 0, people_touches_ = 0;
+  int collisions_ = 0, people_contacts_ = 0, people_touches_ = 0, people_contacts_moving_ = 0;
   std::vector<Contact> contacts_;
   bool in_contact_ = false, in_person_contact_ = false;
 };

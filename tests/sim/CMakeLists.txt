@@ -13,3 +13,11 @@ omninav_add_test(sim_faults_test LABELS sim TIMEOUT 900
 # 1 min 5 s user + 19 s sys CPU at load 14-17 (session 4).
 omninav_add_test(sim_roam_test LABELS sim TIMEOUT 1800
   SOURCES roam_test.cpp LIBS omninav_roam)
+# sim_contact_rule_test: the rule that attributes a contact with a walker to the robot or to the
+# walker (unit: no simulation runs).
+omninav_add_test(sim_contact_rule_test LABELS unit
+  SOURCES contact_rule_test.cpp LIBS omninav_roam)
+# sim_near_person_test: the roam's stereo head puts a person standing close in front into the
+# obstacle grid (three rendered frames per distance, about a second).
+omninav_add_test(sim_near_person_test LABELS sim
+  SOURCES near_person_test.cpp LIBS omninav_roam)
