@@ -81,6 +81,8 @@ void LocalGrid::Integrate(const Point3* points, size_t count, const Pose2& robot
                           const ViewCone& view, Timestamp stamp) {
   Recentre(robot);
   Decay(stamp);
+  view_heading_rad_ = WrapAngle(robot.theta_rad + view.yaw_rad);
+  view_half_angle_rad_ = view.half_angle_rad;
   counts_.fill(0);
 
   // Per viewing direction: nearest obstacle and farthest anything (floor included).
@@ -154,6 +156,9 @@ ObstacleSnapshot LocalGrid::Snapshot() const {
   snap.cell_m = params_.cell_m;
   snap.origin_x_m = origin_x_m();
   snap.origin_y_m = origin_y_m();
+  snap.view_known = has_stamp_;
+  snap.view_heading_rad = view_heading_rad_;
+  snap.view_half_angle_rad = view_half_angle_rad_;
   const float thr = static_cast<float>(params_.occupied_evidence);
   for (int iy = 0; iy < kCells; ++iy) {
     for (int ix = 0; ix < kCells; ++ix) {

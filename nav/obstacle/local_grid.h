@@ -76,6 +76,7 @@ class LocalGrid {
   int origin_ix_ = 0, origin_iy_ = 0;  // odometry-frame index of cell (0, 0)
   bool has_origin_ = false;
   Timestamp last_stamp_{0};
+  double view_heading_rad_ = 0, view_half_angle_rad_ = 0;  // of the newest frame (Snapshot)
   bool has_stamp_ = false;
   std::array<float, kCells * kCells> evidence_{};
   std::array<float, kCells * kCells> scratch_{};    // recentring

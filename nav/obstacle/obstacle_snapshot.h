@@ -31,6 +31,13 @@ struct ObstacleSnapshot {
   double origin_x_m = 0;
   double origin_y_m = 0;
   uint32_t occupied_count = 0;
+  // Where the newest frame looked: its optical axis in the odometry frame (the robot's heading
+  // at exposure plus the head's pan) and its horizontal half field of view. What lies outside
+  // is only as fresh as the frames that did look there; the state machine does not start to
+  // drive along an arc the head has not looked along (Params::look_before_start_rad).
+  bool view_known = false;
+  double view_heading_rad = 0;
+  double view_half_angle_rad = 0;
   std::array<uint64_t, kSnapshotWords> bits{};
 
   static constexpr int size() { return kSnapshotCells; }

@@ -91,6 +91,9 @@ Status Params::Validate() const {
   OMNI_REQUIRE(Positive(localize_odometry_check_m), "localize_odometry_check_m");
   OMNI_REQUIRE(Positive(pan_lookahead_s), "pan_lookahead_s");
   OMNI_REQUIRE(NonNegative(pan_max_rad) && pan_max_rad <= M_PI, "pan_max_rad");
+  OMNI_REQUIRE(std::isfinite(look_before_start_rad) && look_before_start_rad <= M_PI,
+               "look_before_start_rad");
+  OMNI_REQUIRE(NonNegative(look_start_speed_mps), "look_start_speed_mps");
   OMNI_REQUIRE(Positive(drive_max_duration_s), "drive_max_duration_s");
 #undef OMNI_REQUIRE
   return Status::Ok();

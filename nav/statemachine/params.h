@@ -147,6 +147,14 @@ struct Params {
   // Stereo head pan follows the commanded motion.
   double pan_lookahead_s = 1.0;
   double pan_max_rad = 1.2;
+  // Look before driving off: in GENERAL_POSITIONING and OBSTACLE_AVOIDANCE the robot starts to
+  // move forward (from below look_start_speed_mps) only once the newest stereo frame looked
+  // within this of where the arc goes (the head's pan target for it); until then it holds v at 0
+  // and points the head there. Why: after a turn in place the head had looked toward the turn,
+  // the grid held nothing ahead, and the robot drove into a person who had walked up beside it
+  // (apartment roam, seed 5, t = 4447.9 s). <= 0: off.
+  double look_before_start_rad = 0.17;
+  double look_start_speed_mps = 0.03;
 
   // Teleoperation.
   double drive_max_duration_s = 30.0;

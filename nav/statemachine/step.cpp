@@ -226,7 +226,8 @@ class Stepper {
   // Distance along the arc of `t` to the first obstacle in the corridor (kNoObstacle if none
   // within the look-ahead); from inside the margin, in the body's own sweep.
   double ClearDistance(Twist t) const;
-  // Scales v by the grid's clearance along the (v, w) arc.
+  // Scales v by the grid's clearance along the (v, w) arc; holds a start until the head looked
+  // along the arc (Params::look_before_start_rad).
   Twist ConstrainByGrid(Twist t);
   Twist BendAwayFromContour(Twist contour_cmd) const;
   // The map heading the view measures on target t's node (its stored heading plus the panoramas'
@@ -245,6 +246,8 @@ class Stepper {
   bool motor_ok_ = false;
   Reason motor_hold_ = Reason::kNone;
   bool grid_fresh_ = false;
+  // Set when a start is held to look first: the head's pan target for the held arc.
+  std::optional<double> look_pan_rad_;
 };
 
 StepOutput Stepper::Run() {
@@ -819,6 +822,22 @@ double Stepper::ClearDistance(Twist t) const {
 
 Twist Stepper::ConstrainByGrid(Twist t) {
   if (t.v_mps <= 0) return t;
+  const obstacle::ObstacleSnapshot& g = in_.obstacles;
+  if (p_.look_before_start_rad > 0 && g.view_known &&
+      (s().phase == Phase::kGeneralPositioning || s().phase == Phase::kObstacleAvoidance) &&
+      s().last_command.v_mps < p_.look_start_speed_mps) {
+    // The grid only knows what the head looked at. Starting off along an arc it has not looked
+    // along (after a turn in place the head points toward the turn) could drive into what came
+    // up meanwhile: hold v until a frame looked there.
+    const double pan =
+        obstacle::DesiredPanRad(t.v_mps, t.w_radps, p_.pan_lookahead_s, p_.pan_max_rad);
+    const double off = WrapAngle(in_.odom.pose.theta_rad + pan - g.view_heading_rad);
+    if (std::fabs(off) > p_.look_before_start_rad) {
+      look_pan_rad_ = pan;
+      t.v_mps = 0;
+      return t;
+    }
+  }
   const double d = ClearDistance(t);
   const double scale =
       obstacle::SpeedScaleForClearance(d, p_.obstacle_stop_distance_m, p_.obstacle_slow_distance_m);
@@ -1064,8 +1083,9 @@ void Stepper::Finish(Twist cmd, const State& prev) {
   out_.wheels.v_mps = limit(cmd.v_mps, s().last_command.v_mps, p_.max_accel_mps2);
   out_.wheels.w_radps = limit(cmd.w_radps, s().last_command.w_radps, p_.max_turn_accel_radps2);
   s().last_command = out_.wheels;
-  out_.pan_target_rad =
-      obstacle::DesiredPanRad(cmd.v_mps, cmd.w_radps, p_.pan_lookahead_s, p_.pan_max_rad);
+  out_.pan_target_rad = look_pan_rad_ ? *look_pan_rad_
+                                      : obstacle::DesiredPanRad(cmd.v_mps, cmd.w_radps,
+                                                                p_.pan_lookahead_s, p_.pan_max_rad);
 
   const bool targeting =
       s().mode == Mode::kNavigating && s().phase != Phase::kPlanning && s().phase != Phase::kNone;

@@ -143,6 +143,13 @@ TEST(StereoObstaclesTest, PanRegistersPointsThroughTheMeasuredAngle) {
   const Extent e2 = Occupied(mapper2.Snapshot());
   EXPECT_GE(e2.min_x, 1.0 - 1.2 - 0.051);
   EXPECT_LE(e2.max_x, 1.0 - 1.2 + 0.051);
+  // Where the frame looked, for the state machine's look-before-start rule: heading + pan.
+  const ObstacleSnapshot s1 = mapper.Snapshot(), s2 = mapper2.Snapshot();
+  EXPECT_TRUE(s1.view_known);
+  EXPECT_NEAR(s1.view_heading_rad, M_PI / 2, 1e-9);
+  EXPECT_NEAR(std::fabs(s2.view_heading_rad), M_PI, 1e-9);
+  EXPECT_GT(s1.view_half_angle_rad, 0.3);
+  EXPECT_FALSE(MakeMapper().Snapshot().view_known);
 }
 
 TEST(StereoObstaclesTest, EvidenceDecaysOutOfViewAndClearsWhenSeenThrough) {

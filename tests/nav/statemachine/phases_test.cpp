@@ -72,6 +72,34 @@ TEST(PhasesTest, GeneralPositioningHeadsToTarget) {
   EXPECT_NE(h.out.wheels.w_radps, 0);
 }
 
+// After the turn toward the target the head pointed toward the turn: the robot does not drive off
+// until a stereo frame has looked where it is going, and meanwhile points the head there.
+TEST(PhasesTest, GeneralPositioningLooksBeforeItDrivesOff) {
+  Harness h;
+  h.ToGeneralPositioning();  // facing the target (2, 0), standing
+  h.in.obstacles.view_known = true;
+  h.in.obstacles.view_half_angle_rad = 0.57;
+  h.in.obstacles.view_heading_rad = 1.0;  // the newest frame looked 57 deg to the left
+  h.Steps(10);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_NEAR(h.out.pan_target_rad, 0.0, 0.05);  // look ahead
+  h.in.obstacles.view_heading_rad = 0.05;        // a frame that looked there
+  h.Steps(10);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+  // Once under way the head follows the arc as before; an older view does not stop the robot.
+  h.in.obstacles.view_heading_rad = 0.5;
+  h.Steps(5);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+  // Off: drives at once.
+  Harness off;
+  off.p.look_before_start_rad = 0;
+  off.ToGeneralPositioning();
+  off.in.obstacles.view_known = true;
+  off.in.obstacles.view_heading_rad = 1.0;
+  off.Steps(10);
+  EXPECT_GT(off.out.wheels.v_mps, 0);
+}
+
 TEST(PhasesTest, LeavingGeneralPositioning) {
   struct Case {
     const char* name;
