@@ -157,35 +157,35 @@ void RoamRobot::IntegratePose() {
     in_contact_ = false;
   }
   pose_ = next;
-  // People: a contact caused by the robot is one where the robot moves toward the person.
-  if (++ticks_ % 10 == 0 && std::fabs(ds) > 1e-6) {
-    bool touching = false;
-    double toward_mps = 0, person_toward_mps = 0, bearing_rad = 0;
+  // People: a contact starts when a person's disc first overlaps the robot's, whichever of the
+  // two moved, and is judged by the motion at that moment (RobotCaused). (Until session 11 a
+  // contact started only once the robot moved toward the person, so a walker who walked into the
+  // robot from the side or behind was counted when the robot, or the walker, came out in front.)
+  if (++ticks_ % 10 == 0) {
     const double reach = r + world_.people.radius_m;
-    const std::vector<sim::PersonState> now = AllPeople();
+    std::vector<int> touching;
     std::vector<sim::PersonState> before;  // 0.1 s ago, for the walkers' own velocity
-    for (const sim::PersonState& p : now) {
+    for (const sim::PersonState& p : AllPeople()) {
       const double dx = p.position.x - pose_.x_m, dy = p.position.y - pose_.y_m;
       const double d = std::hypot(dx, dy);
-      if (d >= reach || d < 1e-9) continue;
-      // The robot's velocity component toward the person's centre.
-      const double toward =
-          (ds / dt) * (dx * std::cos(pose_.heading_rad) + dy * std::sin(pose_.heading_rad)) / d;
-      if (toward <= 0) continue;
-      touching = true;
-      if (toward < toward_mps) continue;
-      toward_mps = toward;
-      bearing_rad = std::remainder(std::atan2(dy, dx) - pose_.heading_rad, 2 * M_PI);
-      person_toward_mps = 0;
+      if (d >= reach) continue;
+      touching.push_back(p.id);
+      if (std::find(touching_ids_.begin(), touching_ids_.end(), p.id) != touching_ids_.end())
+        continue;  // this contact has been counted
+      const double ux = d > 1e-9 ? dx / d : std::cos(pose_.heading_rad);
+      const double uy = d > 1e-9 ? dy / d : std::sin(pose_.heading_rad);
+      // The robot's velocity component toward the person's centre, and the person's toward the
+      // robot's.
+      const double toward_mps =
+          (ds / dt) * (ux * std::cos(pose_.heading_rad) + uy * std::sin(pose_.heading_rad));
+      double person_toward_mps = 0;
       if (before.empty()) before = people_.At(std::max(0.0, sim_seconds() - 0.1));
       for (const sim::PersonState& q : before) {
         if (q.id != p.id) continue;
-        const double vx = (p.position.x - q.position.x) / 0.1;
-        const double vy = (p.position.y - q.position.y) / 0.1;
-        person_toward_mps = -(vx * dx + vy * dy) / d;
+        person_toward_mps =
+            -((p.position.x - q.position.x) * ux + (p.position.y - q.position.y) * uy) / 0.1;
       }
-    }
-    if (touching && !in_person_contact_) {
+      const double bearing_rad = std::remainder(std::atan2(uy, ux) - pose_.heading_rad, 2 * M_PI);
       const bool robot_caused = RobotCaused(toward_mps, person_toward_mps, bearing_rad);
       if (robot_caused) {
         ++people_contacts_;
@@ -193,13 +193,12 @@ void RoamRobot::IntegratePose() {
         ++people_touches_;
       }
       if (toward_mps >= kRobotCausedMps) ++people_contacts_moving_;
-      const sim::Vec2 at{pose_.x_m + reach * std::cos(pose_.heading_rad + bearing_rad),
-                         pose_.y_m + reach * std::sin(pose_.heading_rad + bearing_rad)};
       contacts_.push_back({sim_seconds(), true, pose_.x_m, pose_.y_m, ds / dt, toward_mps,
                            person_toward_mps, bearing_rad, robot_caused,
-                           GridCellsNear(at, world_.people.radius_m + 0.05), last_pan_rad_});
+                           GridCellsNear(p.position, world_.people.radius_m + 0.05),
+                           last_pan_rad_});
     }
-    in_person_contact_ = touching;
+    touching_ids_ = std::move(touching);
   }
 }
 

@@ -72,15 +72,16 @@ class RoamRobot {
   double true_speed_mps() const { return true_v_; }
   double true_turn_radps() const { return true_w_; }
   std::vector<sim::PersonState> people() { return people_.At(sim_seconds()); }
-  // Static (walls, boxes) and people collisions the robot drove into since the start. The
-  // walkers are blind (their schedules ignore the robot), so who caused a contact with a person
-  // is decided from the motion at the moment of touching: the robot did when it was moving toward
-  // the person at kRobotCausedMps or more and either the person was ahead (within kAheadRad of
-  // the heading, where the stereo head looks and the robot must stop) or the robot closed the gap
-  // at least as fast as the person did. A walker who came in from the side or from behind faster
-  // than the robot approached, or walked into a standing or creeping robot (homing settles at a
-  // few mm/s), is counted apart, in people_touches(). people_contacts_moving() counts, as
-  // before session 11, every contact with the robot moving toward the person at kRobotCausedMps.
+  // Static (walls, boxes) and people collisions the robot drove into since the start. A
+  // contact with a person starts when the two discs first overlap, whichever moved. The walkers
+  // are blind (their schedules ignore the robot), so who caused it is decided from the motion at
+  // that moment: the robot did when it was moving toward the person at kRobotCausedMps or more
+  // and either the person was ahead (within kAheadRad of the heading, where the stereo head
+  // looks and the robot must stop) or the robot closed the gap at least as fast as the person
+  // did. A walker who came in from the side or from behind faster than the robot approached, or
+  // walked into a standing or creeping robot (homing settles at a few mm/s), is counted apart,
+  // in people_touches(). people_contacts_moving() applies the rule used before session 11: the
+  // robot moving toward the person at kRobotCausedMps, whoever closed the gap.
   static constexpr double kRobotCausedMps = 0.05;
   static constexpr double kAheadRad = 30.0 * M_PI / 180.0;
   static bool RobotCaused(double robot_toward_mps, double person_toward_mps, double bearing_rad) {
@@ -176,7 +177,8 @@ class RoamRobot {
   double true_v_ = 0, true_w_ = 0;
   int collisions_ = 0, people_contacts_ = 0, people_touches_ = 0, people_contacts_moving_ = 0;
   std::vector<Contact> contacts_;
-  bool in_contact_ = false, in_person_contact_ = false;
+  bool in_contact_ = false;
+  std::vector<int> touching_ids_;  // people whose disc overlaps the robot's (contact counted)
 };
 
 }  // namespace omninav::roam
