@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "daemon/services/sim_stereo_mount.h"
+#include "nav/obstacle/path_queries.h"
 
 namespace omninav::roam {
 namespace {
@@ -229,14 +230,7 @@ int RoamRobot::GridCellsNear(sim::Vec2 at, double radius_m) const {
   const motor::Odometry od = master_->odometry();
   const double ox = od.x_m + std::cos(od.theta_rad) * rx - std::sin(od.theta_rad) * ry;
   const double oy = od.y_m + std::sin(od.theta_rad) * rx + std::cos(od.theta_rad) * ry;
-  const obstacle::ObstacleSnapshot g = mapper_->Snapshot();
-  int n = 0;
-  for (int iy = 0; iy < g.size(); ++iy)
-    for (int ix = 0; ix < g.size(); ++ix)
-      if (g.occupied(ix, iy) &&
-          std::hypot(g.CellCentreX(ix) - ox, g.CellCentreY(iy) - oy) <= radius_m)
-        ++n;
-  return n;
+  return obstacle::OccupiedCellsInDisc(mapper_->Snapshot(), ox, oy, radius_m);
 }
 
 Status RoamRobot::CaptureStereo(double pan_rad) {

@@ -9,29 +9,31 @@ namespace {
 
 constexpr double kTinySpeed = 1e-3;
 
-bool DiscOccupied(const ObstacleSnapshot& grid, double cx, double cy, double radius) {
+}  // namespace
+
+int OccupiedCellsInDisc(const ObstacleSnapshot& grid, double cx, double cy, double radius,
+                        int stop_at) {
   const double cell = grid.cell_m;
   const int ix0 = static_cast<int>(std::floor((cx - radius - grid.origin_x_m) / cell));
   const int ix1 = static_cast<int>(std::floor((cx + radius - grid.origin_x_m) / cell));
   const int iy0 = static_cast<int>(std::floor((cy - radius - grid.origin_y_m) / cell));
   const int iy1 = static_cast<int>(std::floor((cy + radius - grid.origin_y_m) / cell));
+  int n = 0;
   for (int iy = std::max(iy0, 0); iy <= std::min(iy1, kSnapshotCells - 1); ++iy) {
     for (int ix = std::max(ix0, 0); ix <= std::min(ix1, kSnapshotCells - 1); ++ix) {
       if (!grid.occupied(ix, iy)) continue;
       const double dx = grid.CellCentreX(ix) - cx, dy = grid.CellCentreY(iy) - cy;
-      if (dx * dx + dy * dy <= radius * radius) return true;
+      if (dx * dx + dy * dy <= radius * radius && ++n >= stop_at) return n;
     }
   }
-  return false;
+  return n;
 }
-
-}  // namespace
 
 double DistanceAlongArc(const ObstacleSnapshot& grid, const Pose2& robot, double v_mps,
                         double w_radps, double half_width_m, double lookahead_m) {
   if (grid.occupied_count == 0) return kNoObstacle;
   if (std::fabs(v_mps) < kTinySpeed) {
-    return DiscOccupied(grid, robot.x_m, robot.y_m, half_width_m) ? 0.0 : kNoObstacle;
+    return OccupiedCellsInDisc(grid, robot.x_m, robot.y_m, half_width_m, 1) > 0 ? 0.0 : kNoObstacle;
   }
   const double dir = v_mps > 0 ? 1.0 : -1.0;
   const double curvature = w_radps / v_mps;  // signed: d(theta)/ds along the direction of travel

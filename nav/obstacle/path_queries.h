@@ -23,6 +23,11 @@ struct Twist {
   double w_radps = 0;
 };
 
+// Occupied cells whose centres lie within radius_m of (cx_m, cy_m) (odometry frame), counting
+// stops at stop_at (1: "is anything there"). Only the disc's bounding cells are visited.
+int OccupiedCellsInDisc(const ObstacleSnapshot& grid, double cx_m, double cy_m, double radius_m,
+                        int stop_at = std::numeric_limits<int>::max());
+
 // Distance (m) the robot centre travels along the arc of (v, w) before a corridor of
 // `half_width_m` either side of the path meets an occupied cell; kNoObstacle if the corridor is
 // clear for `lookahead_m`. Moving backwards (v < 0) sweeps the arc behind the robot. Turning in

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "daemon/bench/roam_robot.h"
+#include "nav/obstacle/path_queries.h"
 
 namespace omninav::roam {
 namespace {
@@ -16,17 +17,6 @@ namespace {
 std::string World() {
   const char* src = std::getenv("OMNINAV_SOURCE_DIR");
   return std::string(src ? src : ".") + "/etc/worlds/small.json";
-}
-
-// Occupied cells within `radius_m` of (x, y) in the odometry frame.
-int OccupiedNear(const obstacle::ObstacleSnapshot& g, double x, double y, double radius_m) {
-  int n = 0;
-  for (int iy = 0; iy < g.size(); ++iy)
-    for (int ix = 0; ix < g.size(); ++ix)
-      if (g.occupied(ix, iy) &&
-          std::hypot(g.CellCentreX(ix) - x, g.CellCentreY(iy) - y) <= radius_m)
-        ++n;
-  return n;
 }
 
 // Cells at a person standing `d` m straight ahead of the robot's centre after three frames.
@@ -45,7 +35,8 @@ int CellsAtPersonAhead(double d) {
     EXPECT_TRUE(robot.CaptureStereo(0.0).ok());
   }
   // The odometry frame starts at the robot's pose: the person's centre is (d, 0) there.
-  return OccupiedNear(robot.obstacles(), d, 0.0, robot.world().people.radius_m + 0.05);
+  return obstacle::OccupiedCellsInDisc(robot.obstacles(), d, 0.0,
+                                       robot.world().people.radius_m + 0.05);
 }
 
 TEST(NearPerson, APersonInFrontIsInTheGridDownToTheRobotsFront) {

@@ -27,6 +27,19 @@ void Wall(ObstacleSnapshot& g, double x0, double y0, double y1) {
   for (double y = y0; y <= y1; y += 0.025) Mark(g, x0, y);
 }
 
+TEST(PathQueriesTest, OccupiedCellsInDiscCountsCellCentresWithinTheRadius) {
+  ObstacleSnapshot g = EmptyGrid();
+  Wall(g, 1.0, -0.5, 0.5);  // one column of cells at x ~ 1.0
+  EXPECT_EQ(OccupiedCellsInDisc(g, 0.0, 0.0, 0.9), 0);
+  EXPECT_EQ(OccupiedCellsInDisc(g, 1.0, 0.0, 0.6), static_cast<int>(g.occupied_count));
+  EXPECT_EQ(OccupiedCellsInDisc(g, 1.0, 0.0, 0.6, 1), 1);  // stops at the first
+  // A disc smaller than a cell around one cell's centre holds that cell only.
+  const int ix = static_cast<int>(std::floor((1.0 - g.origin_x_m) / g.cell_m));
+  const int iy = static_cast<int>(std::floor((0.0 - g.origin_y_m) / g.cell_m));
+  ASSERT_TRUE(g.occupied(ix, iy));
+  EXPECT_EQ(OccupiedCellsInDisc(g, g.CellCentreX(ix), g.CellCentreY(iy), 0.01), 1);
+}
+
 TEST(PathQueriesTest, StraightCorridorFindsTheWall) {
   ObstacleSnapshot g = EmptyGrid();
   Wall(g, 1.0, -0.5, 0.5);
