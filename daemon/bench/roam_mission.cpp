@@ -75,6 +75,10 @@ sm::Params MissionParams() {
   // homing_error is the IBVS displacement estimate (m, at the assumed 2 m range), see Vision().
   p.homing_done_enter_error = 0.02;
   p.homing_done_exit_error = 0.05;
+  // Settled at once only below 0.01, below 0.02 after 4 s more homing (Params). As the only
+  // threshold, 0.012 made seeds 3 and 6 reach 6/10 each in session 10 (poor nodes whose error
+  // stays above it); bounded in time, it cannot hold the robot there.
+  p.homing_done_refine_error = 0.01;
   p.homing_speed_gain = 0.6;
   p.homing_max_speed_mps = 0.15;
   // The product's floor (etc/omninav.toml) and localization's acceptance floor. It was 20 here:

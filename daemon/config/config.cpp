@@ -352,10 +352,14 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   r.Integer("min_positive_matches", &c.min_positive_matches, 1, 100000);
   r.Real("odometry_bound_m", &c.odometry_bound_m, 0.0, 10.0, true);
   r.Real("align_tolerance_rad", &c.align_tolerance_rad, 0.0, 3.2, true);
+  r.Real("obstacle_wait_s", &c.obstacle_wait_s, 0.0, 600.0);
   r.Real("obstacle_follow_s", &c.obstacle_follow_s, 0.0, 600.0, true);
+  r.Real("obstacle_leash_m", &c.obstacle_leash_m, 0.0, 100.0);
   r.Real("obstacle_stop_distance_m", &c.obstacle_stop_distance_m, 0.0, 10.0, true);
   r.Real("homing_error_enter", &c.homing_error_enter, 0.0, 10.0, true);
   r.Real("homing_error_exit", &c.homing_error_exit, 0.0, 10.0, true);
+  r.Real("homing_error_refine", &c.homing_error_refine, 0.0, 10.0);
+  r.Real("homing_refine_s", &c.homing_refine_s, 0.0, 600.0);
   r.Real("homing_fail_s", &c.homing_fail_s, 0.0, 600.0, true);
   r.Integer("homing_min_matches", &c.homing_min_matches, 1, 100000);
   r.Real("k_alpha", &c.k_alpha, -100.0, 0.0);
@@ -367,6 +371,8 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   r.Finish();
   if (c.homing_error_exit < c.homing_error_enter)
     errors->push_back("[nav] homing_error_exit must be >= homing_error_enter (hysteresis)");
+  if (c.homing_error_refine > c.homing_error_enter)
+    errors->push_back("[nav] homing_error_refine must be <= homing_error_enter");
   if (c.k_alpha >= 0.0) errors->push_back("[nav] k_alpha: must be < 0 (Eq. 4)");
 }
 

@@ -114,10 +114,14 @@ struct NavConfig {
   int min_positive_matches = 25;   // leave general positioning when this many are seen
   double odometry_bound_m = 0.30;  // ... or when odometry is this close to the target
   double align_tolerance_rad = 0.08;
+  double obstacle_wait_s = 2.0;    // stand and look this long before going round what blocks
   double obstacle_follow_s = 6.0;  // contour following, then head to the target again
+  double obstacle_leash_m = 0.7;   // ... or once it leads this far off the approach's line (0: off)
   double obstacle_stop_distance_m = 0.35;
   double homing_error_enter = 0.05;  // pose stabilization ends below this image error ...
   double homing_error_exit = 0.08;   // ... and resumes above this (hysteresis)
+  double homing_error_refine = 0.0;  // a goal settles at once only below this (0: off) ...
+  double homing_refine_s = 4.0;      // ... and below enter after homing on this long
   double homing_fail_s = 5.0;        // too few matches for this long: relocalize and replan
   int homing_min_matches = 12;
   double k_alpha = -2.0;            // Eq. 4: v = exp(k_alpha * alpha^2) |v|, k_alpha < 0

@@ -113,10 +113,14 @@ sm::Params ParamsFromConfig(const Config& c) {
   p.gp_switch_min_matches = n.min_positive_matches;
   p.obstacle_stop_distance_m = n.obstacle_stop_distance_m;
   p.contour_follow_timeout_s = n.obstacle_follow_s;
+  p.avoid_wait_s = n.obstacle_wait_s;
+  p.contour_leash_m = n.obstacle_leash_m;
   p.eq4_k_alpha = n.k_alpha;
   p.eq4_K_alpha_per_s = n.gain_alpha;
   p.homing_done_enter_error = n.homing_error_enter;
   p.homing_done_exit_error = n.homing_error_exit;
+  p.homing_done_refine_error = n.homing_error_refine;
+  p.homing_done_refine_s = n.homing_refine_s;
   p.homing_min_matches = n.homing_min_matches;
   p.homing_fail_timeout_s = n.homing_fail_s;
   p.homing_speed_gain = n.homing_speed_gain;

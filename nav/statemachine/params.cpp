@@ -56,7 +56,9 @@ Status Params::Validate() const {
   OMNI_REQUIRE(avoid_trigger_distance_m > obstacle_stop_distance_m &&
                    avoid_trigger_distance_m <= obstacle_lookahead_m,
                "avoid_trigger_distance_m");
+  OMNI_REQUIRE(avoid_wait_s >= 0 && std::isfinite(avoid_wait_s), "avoid_wait_s");
   OMNI_REQUIRE(Positive(contour_follow_timeout_s), "contour_follow_timeout_s");
+  OMNI_REQUIRE(NonNegative(contour_leash_m), "contour_leash_m");
   OMNI_REQUIRE(NonNegative(contour_leave_min_s), "contour_leave_min_s");
   OMNI_REQUIRE(NonNegative(contour_leave_margin_m), "contour_leave_margin_m");
   OMNI_REQUIRE(Positive(contour.follow_distance_m), "contour.follow_distance_m");
@@ -68,6 +70,10 @@ Status Params::Validate() const {
   OMNI_REQUIRE(Positive(homing_max_speed_mps), "homing_max_speed_mps");
   OMNI_REQUIRE(Positive(homing_done_enter_error), "homing_done_enter_error");
   OMNI_REQUIRE(homing_done_exit_error > homing_done_enter_error, "homing_done_exit_error");
+  OMNI_REQUIRE(
+      NonNegative(homing_done_refine_error) && homing_done_refine_error <= homing_done_enter_error,
+      "homing_done_refine_error");
+  OMNI_REQUIRE(NonNegative(homing_done_refine_s), "homing_done_refine_s");
   OMNI_REQUIRE(homing_done_hold_cycles >= 1, "homing_done_hold_cycles");
   OMNI_REQUIRE(homing_done_hold_frames >= 1, "homing_done_hold_frames");
   OMNI_REQUIRE(homing_min_matches >= 0, "homing_min_matches");

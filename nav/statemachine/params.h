@@ -50,7 +50,12 @@ struct Params {
   double obstacle_slow_distance_m = 1.2;   // ... v scaled down linearly below this
   double avoid_trigger_distance_m = 0.75;  // obstacle this close along the path: avoidance
   double gp_gap_steer_radps = 0.4;         // ... unless bending the arc by up to this frees it
-  double contour_follow_timeout_s = 6.0;   // the paper's bounded contour following
+  // A taught edge was driven when it was taught: what blocks it later is most often someone
+  // walking by. General positioning stands and looks this long before it goes round (0: at
+  // once). Contour following a walker's outline led the robot metres off the edge (apartment
+  // roam, seed 5: into the room beside the corridor, where it lost its node).
+  double avoid_wait_s = 2.0;
+  double contour_follow_timeout_s = 6.0;  // the paper's bounded contour following
   // ... left earlier, after contour_leave_min_s, once the straight path to the target is free
   // for the trigger distance + contour_leave_margin_m (Stepper::TargetDirectionClear), as the Bug
   // algorithms leave the boundary. Session 9: with it off, apartment seeds 1-5 reached 45 of 70
@@ -58,6 +63,13 @@ struct Params {
   // it on 66 of 70; it costs contacts (the office 1 -> 3: the robot leaves a person's outline
   // sooner and passes closer).
   bool contour_leave_when_clear = true;
+  // ... and given up once it has led the robot this far from the straight line from where the
+  // approach began to the target; the next round goes the other way. A taught edge runs along
+  // free floor, and going round a person needs half a metre: further off, the contour is a
+  // wall's, and followed on it led the robot through a door beside the edge into a room where
+  // it lost its node (apartment roam, seed 5: timeouts at targets 90 and 13/21 of two runs).
+  // 0: no leash.
+  double contour_leash_m = 0.7;
   double contour_leave_min_s = 1.0;
   double contour_leave_margin_m = 0.3;
   obstacle::ContourParams contour;
@@ -68,8 +80,15 @@ struct Params {
   double homing_speed_gain = 0.5;  // |u| (homing vector norm) -> m/s
   double homing_max_speed_mps = 0.2;
   double homing_done_enter_error = 0.05;  // error below this: settled (wheels held) ...
-  double homing_done_exit_error = 0.10;   // ... until it rises above this (hysteresis)
-  int homing_done_hold_cycles = 10;       // settled this many cycles: done ...
+  // ... but a goal (not a node passed through) settles at once only below refine_error, and
+  // below enter only after homing on for refine_s: Eq. 4 slows with the error, so the robot
+  // reaches enter on the side it came from, and where the node's landmarks are far the error
+  // there is centimetres (apartment roam, seed 5: the corridor's nodes 16 and 17 stopped 3.5 and
+  // 5.7 cm short on average, toward where the robot came from). 0: off.
+  double homing_done_refine_error = 0;
+  double homing_done_refine_s = 4.0;
+  double homing_done_exit_error = 0.10;  // ... until it rises above this (hysteresis)
+  int homing_done_hold_cycles = 10;      // settled this many cycles: done ...
   // ... and over this many camera frames: one frame's homing vector is held for several control
   // cycles, and a single noisy frame under the threshold is no evidence of arrival (seen in the
   // roam: settled on one frame 10.6 cm off the node, with per-frame noise of ~5 cm).

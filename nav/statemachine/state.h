@@ -79,11 +79,14 @@ struct State {
   double approach_elapsed_s = 0;
   double approach_best_m = 1e300;  // nearest the robot has come to the target (map frame)
   double approach_stalled_s = 0;   // time since it last came gp_progress_m nearer
+  double approach_from_x_m = 0;    // where it began (map frame): contour following keeps
+  double approach_from_y_m = 0;    // within Params::contour_leash_m of the line from there
 
   // Phase internals (reset on every phase change)
   double phase_elapsed_s = 0;
   int hold_cycles = 0;       // ALIGNMENT / final alignment: cycles within tolerance
   bool settled = false;      // POSE_STABILIZATION hysteresis latch
+  double refine_s = 0;       // ... time homed on below the enter threshold (refine_error)
   int converged_cycles = 0;  // cycles settled
   int converged_frames = 0;  // ... and camera frames (distinct visual stamps) in them
   Timestamp last_homing_frame{0};
@@ -93,6 +96,7 @@ struct State {
   double avoid_elapsed_s = 0;
   int last_avoid_side = 0;
   Timestamp last_avoid_end{0};
+  double blocked_wait_s = 0;  // GENERAL_POSITIONING: stood this long before what blocks the edge
 
   // Teleoperation (kDrive)
   bool drive_active = false;

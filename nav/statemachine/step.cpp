@@ -131,17 +131,22 @@ class Stepper {
       s().approach_elapsed_s = 0;
       s().approach_best_m = std::numeric_limits<double>::infinity();
       s().approach_stalled_s = 0;
+      const Pose2 m = Map();
+      s().approach_from_x_m = m.x_m;
+      s().approach_from_y_m = m.y_m;
     }
     s().phase = ph;
     s().phase_since = now_;
     s().phase_elapsed_s = 0;
     s().hold_cycles = 0;
     s().settled = false;
+    s().refine_s = 0;
     s().converged_cycles = 0;
     s().converged_frames = 0;
     s().final_align = false;
     s().lost_s = 0;
     s().avoid_elapsed_s = 0;
+    s().blocked_wait_s = 0;
   }
 
   uint32_t NewRequest() {
@@ -217,6 +222,8 @@ class Stepper {
   Twist RunAlignment(const Target& t);
   Twist RunGeneralPositioning(const Target& t);
   Twist RunObstacleAvoidance(const Target& t);
+  // Contour following has led the robot beyond Params::contour_leash_m of the approach's line.
+  bool OffTheLeash(const Target& t) const;
   Twist RunPoseStabilization(const Target& t);
   // GENERAL_POSITIONING's exits toward POSE_STABILIZATION; true if it switched.
   bool ArrivalSwitch(const Target& t, double distance_m);
@@ -864,10 +871,12 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
   if (std::fabs(bearing) < p_.gp_turn_in_place_rad) {
     cmd.v_mps = std::min(p_.max_speed_mps, p_.gp_distance_gain_per_s * dist) * std::cos(bearing);
   }
+  bool blocked = false;
   if (cmd.v_mps > 0) {
     const double ahead = ClearDistance(cmd);
     // Only an obstacle nearer than the target needs going round.
-    if (ahead < p_.avoid_trigger_distance_m && ahead < dist) {
+    blocked = ahead < p_.avoid_trigger_distance_m && ahead < dist;
+    if (blocked) {
       // A gap the robot fits through (a doorway aimed at off-centre because of odometry drift,
       // a passage between furniture) needs no contour following, which would lead the robot
       // along the wall away from the gap: bend the arc a little if that frees the corridor up
@@ -878,10 +887,17 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
           std::min(dist, p_.avoid_trigger_distance_m));
       if (!std::isnan(w)) {
         cmd.w_radps = w;
+        s().blocked_wait_s = 0;
         return ConstrainByGrid(cmd);
       }
       const bool recent = s().last_avoid_side != 0 &&
                           ToSeconds(now_ - s().last_avoid_end) < p_.contour_follow_timeout_s;
+      // Stand and look first (Params::avoid_wait_s); back from going round it, go on round.
+      if (!recent && s().blocked_wait_s < p_.avoid_wait_s) {
+        s().blocked_wait_s += dt_;
+        s().hold = Reason::kObstacleBlocked;
+        return {};
+      }
       const int side = recent ? s().last_avoid_side
                               : obstacle::ChooseAvoidanceSide(in_.obstacles, in_.odom.pose, bearing,
                                                               p_.corridor_half_width_m(),
@@ -891,6 +907,7 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
       return RunObstacleAvoidance(t);
     }
   }
+  if (!blocked) s().blocked_wait_s = 0;
   return ConstrainByGrid(cmd);
 }
 
@@ -907,6 +924,16 @@ bool Stepper::TargetDirectionClear(const Target& t, double distance_m) const {
   const double need = std::min(distance_m, p_.avoid_trigger_distance_m + p_.contour_leave_margin_m);
   return obstacle::DistanceAlongArc(in_.obstacles, facing, p_.contour.speed_mps, 0.0,
                                     p_.corridor_half_width_m(), need) >= need;
+}
+
+bool Stepper::OffTheLeash(const Target& t) const {
+  const Pose2 m = Map();
+  const double ax = out_.state.approach_from_x_m, ay = out_.state.approach_from_y_m;
+  const double lx = t.pose.x_m - ax, ly = t.pose.y_m - ay;
+  const double len = std::hypot(lx, ly);
+  if (p_.contour_leash_m <= 0 || len < 1e-6) return false;
+  const double off = std::fabs(lx * (m.y_m - ay) - ly * (m.x_m - ax)) / len;
+  return off > p_.contour_leash_m;
 }
 
 bool Stepper::PositioningStalled(const Target& t, double distance_m) {
@@ -941,6 +968,12 @@ Twist Stepper::RunObstacleAvoidance(const Target& t) {
   }
   s().avoid_elapsed_s += dt_;
   if (PositioningStalled(t, dist)) return {};
+  if (OffTheLeash(t)) {
+    const int side = s().avoid_side;
+    EnterPhase(Phase::kGeneralPositioning);
+    s().last_avoid_side = -side;  // the next round goes the other way
+    return {};
+  }
   if (s().avoid_elapsed_s >= p_.contour_follow_timeout_s ||
       (p_.contour_leave_when_clear && s().avoid_elapsed_s >= p_.contour_leave_min_s &&
        TargetDirectionClear(t, dist))) {
@@ -1020,7 +1053,14 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   // A weak view steers but does not certify arrival at a stop (Params::homing_done_min_matches).
   // A node the route passes only re-anchors odometry: its homing is not held up by this.
   const bool certifiable = t.pass_through || v.positive_matches >= DoneMinMatches(v);
-  if (err <= enter && certifiable) {
+  bool below = err <= enter;
+  if (below && !s().settled && !t.pass_through && p_.homing_done_refine_error > 0 &&
+      err > p_.homing_done_refine_error) {
+    // Home on a little nearer first (Params::homing_done_refine_error), for a bounded time.
+    s().refine_s += dt_;
+    below = s().refine_s >= p_.homing_done_refine_s;
+  }
+  if (below && certifiable) {
     s().settled = true;
   } else if (err > exit || !certifiable) {
     s().settled = false;

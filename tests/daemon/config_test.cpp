@@ -78,6 +78,8 @@ wheel_radius_m = 0.1
 left_inverted = true
 [nav]
 max_speed_mps = 0.25
+obstacle_wait_s = 0
+obstacle_leash_m = 1.2
 )",
                        "t.toml", "/tmp");
   ASSERT_TRUE(c.ok()) << c.status().message();
@@ -86,6 +88,8 @@ max_speed_mps = 0.25
   EXPECT_DOUBLE_EQ(c->can.wheel_radius_m, 0.1);
   EXPECT_TRUE(c->can.left_inverted);
   EXPECT_DOUBLE_EQ(c->nav.max_speed_mps, 0.25);
+  EXPECT_DOUBLE_EQ(c->nav.obstacle_wait_s, 0.0);  // 0: go round at once
+  EXPECT_DOUBLE_EQ(c->nav.obstacle_leash_m, 1.2);
 }
 
 struct BadCase {
@@ -122,6 +126,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[stereo]\nblock_size = 8\n", "must be odd"},
         BadCase{"[nav]\nhoming_error_enter = 0.2\nhoming_error_exit = 0.1\n", "hysteresis"},
         BadCase{"[nav]\nk_alpha = 0.5\n", "[nav] k_alpha = 0.5: must be in [-100, 0]"},
+        BadCase{"[nav]\nobstacle_wait_s = -1\n", "[nav] obstacle_wait_s = -1"},
+        BadCase{"[nav]\nhoming_error_refine = 0.06\n", "homing_error_refine must be <="},
+        BadCase{"[nav]\nobstacle_leash_m = -0.5\n", "[nav] obstacle_leash_m = -0.5"},
         BadCase{"[camera.omni]\ninner_radius_px = 300\n", "[camera.omni]"},
         BadCase{"[camera.omni]\npoly = [1, 2]\n", "[camera.omni] poly: expected an array of 3"},
         BadCase{"[camera.omni]\nimage_width_px = 800\n", "must match [camera] width_px"},

@@ -176,7 +176,11 @@ class Harness {
   void ToObstacleAvoidance() {
     ToGeneralPositioning();
     PutWallAhead(0.6);
-    Step();
+    // General positioning stands and looks for Params::avoid_wait_s before it goes round.
+    for (int i = 0; i <= static_cast<int>(p.avoid_wait_s / kDt) + 1; ++i) {
+      Step();
+      if (s.phase == Phase::kObstacleAvoidance) break;
+    }
     ASSERT_EQ(s.phase, Phase::kObstacleAvoidance);
   }
   void SeeNode(uint32_t node, int matches, double error, double ux = 0, double uy = 0) {

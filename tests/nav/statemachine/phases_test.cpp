@@ -160,8 +160,42 @@ TEST(PhasesTest, ObstacleAheadSlowsThenAvoids) {
   h.ClearGrid();
   h.PutWallAhead(0.6);
   h.Step();
+  // It stands and looks first (Params::avoid_wait_s): most of what blocks a taught edge walks on.
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_EQ(h.s.hold, Reason::kObstacleBlocked);
+  h.Steps(static_cast<int>(h.p.avoid_wait_s / Harness::kDt) - 2);
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  h.Steps(3);
   EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);
   EXPECT_NE(h.s.avoid_side, 0);
+}
+
+// Someone who crosses the edge while the robot waits: it drives on along the edge, no detour.
+// Back from going round something, it does not wait again before the next round.
+TEST(PhasesTest, WaitsForWhatBlocksTheEdgeToMoveOn) {
+  Harness h;
+  h.ToGeneralPositioning();
+  h.Steps(40);
+  h.PutWallAhead(0.6);
+  h.Steps(static_cast<int>(0.5 * h.p.avoid_wait_s / Harness::kDt));
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  h.ClearGrid();  // walked on
+  h.Steps(50);
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+  EXPECT_EQ(h.s.blocked_wait_s, 0);  // the next blockage gets its own wait
+
+  Harness back;
+  back.ToObstacleAvoidance();  // waited, then went round
+  back.ClearGrid();
+  back.Steps(static_cast<int>(back.p.contour_leave_min_s / Harness::kDt) + 2);
+  ASSERT_EQ(back.s.phase, Phase::kGeneralPositioning);
+  back.PutWallAhead(0.6);
+  back.Step();
+  EXPECT_EQ(back.s.phase, Phase::kObstacleAvoidance);
 }
 
 TEST(PhasesTest, ObstacleBeyondTheTargetIsIgnored) {
@@ -171,6 +205,29 @@ TEST(PhasesTest, ObstacleBeyondTheTargetIsIgnored) {
   h.PutWallAhead(2.1);
   h.Step();
   EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+}
+
+// A contour that leads away from the edge (a wall beside it, a door into the next room) is given
+// up beyond Params::contour_leash_m of the line from where the approach began, and the next round
+// goes the other way.
+TEST(PhasesTest, ContourFollowingIsKeptOnALeashToTheEdge) {
+  Harness h;
+  h.ToObstacleAvoidance();  // approach from (0, 0) to the node at (2, 0)
+  const int side = h.s.avoid_side;
+  h.in.odom.pose = Pose2{0.5, -side * 0.6, 0};  // led off the line, still within the leash
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);
+  h.in.odom.pose = Pose2{0.5, -side * (h.p.contour_leash_m + 0.05), 0};
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_EQ(h.s.last_avoid_side, -side);
+  h.in.odom.pose = Pose2{0.5, 0, 0};  // back on the line, blocked again
+  h.ClearGrid();
+  h.Steps(3);
+  h.PutWallAhead(1.1);  // 0.6 m ahead of the robot at x = 0.5
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);  // at once: it is the same approach's round
+  EXPECT_EQ(h.s.avoid_side, -side);
 }
 
 TEST(PhasesTest, ContourFollowingIsBoundedInTime) {
@@ -266,7 +323,9 @@ TEST(PhasesTest, ContourFollowingTurnsAwayFromAContourItHeadsInto) {
 TEST(PhasesTest, CyclingWithoutProgressIsAHomingFailure) {
   Harness h;
   h.ToObstacleAvoidance();  // the harness's robot does not move: no progress
-  const int n = static_cast<int>(h.p.gp_no_progress_timeout_s / Harness::kDt);
+  // The watchdog runs from the approach's start, through the wait before going round.
+  const int n =
+      static_cast<int>((h.p.gp_no_progress_timeout_s - h.s.approach_stalled_s) / Harness::kDt);
   bool cycled = false;
   for (int i = 0; i < n - 10; ++i) {
     h.Step();
@@ -357,6 +416,38 @@ TEST(PhasesTest, HomingHysteresis) {
     EXPECT_EQ(h.s.final_align, c.done);
     EXPECT_FALSE(moved_while_settled);  // settled means wheels held: no start-stop dither
   }
+}
+
+// With a refine threshold, a goal's homing settles at once below it, and below the enter threshold
+// only after homing on (and moving) for refine_s, so an error that stays between the two costs
+// that long and no more. Time spent between them counts once over the phase.
+TEST(PhasesTest, HomingRefinesBelowTheEnterThresholdForABoundedTime) {
+  Harness h;
+  h.p.homing_done_refine_error = 0.4 * h.p.homing_done_enter_error;
+  h.p.homing_done_refine_s = 1.0;
+  h.ToPoseStabilization();
+  const double between = 0.7 * h.p.homing_done_enter_error;
+  const int refine_cycles = static_cast<int>(h.p.homing_done_refine_s / Harness::kDt);
+  for (int i = 0; i < refine_cycles - 2; ++i) {
+    h.SeeNode(2, 80, between, between, 0.0);
+    h.Step();
+    ASSERT_FALSE(h.s.settled) << i;
+    EXPECT_GT(h.out.wheels.v_mps, 0);  // homing on toward the node
+  }
+  h.SeeNode(2, 80, 0.5 * h.p.homing_done_exit_error + 0.5 * h.p.homing_done_enter_error, 0.01, 0);
+  h.Step();  // in the hysteresis band: neither settles nor spends refinement time
+  h.SeeNode(2, 80, between, between, 0.0);
+  h.Steps(5);
+  EXPECT_TRUE(h.s.settled);
+  h.Steps(h.p.homing_done_hold_cycles);
+  EXPECT_TRUE(h.s.final_align);
+
+  Harness at_once;
+  at_once.p = h.p;
+  at_once.ToPoseStabilization();
+  at_once.SeeNode(2, 80, 0.5 * at_once.p.homing_done_refine_error, 0.001, 0.0);
+  at_once.Step();
+  EXPECT_TRUE(at_once.s.settled);
 }
 
 // One camera frame under the threshold, held for many control cycles, does not end homing: the
