@@ -82,6 +82,7 @@ Status Params::Validate() const {
                "homing_done_reference_fraction");
   OMNI_REQUIRE(Positive(homing_fail_timeout_s), "homing_fail_timeout_s");
   OMNI_REQUIRE(Positive(homing_timeout_s), "homing_timeout_s");
+  OMNI_REQUIRE(Positive(homing_held_timeout_s), "homing_held_timeout_s");
   OMNI_REQUIRE(Positive(waypoint_done_enter_error), "waypoint_done_enter_error");
   OMNI_REQUIRE(waypoint_done_exit_error > waypoint_done_enter_error, "waypoint_done_exit_error");
   OMNI_REQUIRE(Positive(final_heading_tolerance_rad), "final_heading_tolerance_rad");

@@ -119,6 +119,11 @@ struct Params {
   double homing_done_reference_fraction = 0.8;
   double homing_fail_timeout_s = 5.0;  // lost this long (or camera stale this long): failure
   double homing_timeout_s = 60.0;      // not converged by then: failure
+  // Held by the grid this long in all (something where the home vector points): failure.
+  // Homing does not go round, relocalizing and replanning can. Office roam, session 12: homing
+  // onto a node beyond a wall from 2.2 m, the home vector into the wall beside the door, stood
+  // 60 s twice.
+  double homing_held_timeout_s = 15.0;
   // A node the route only passes through needs homing only to re-anchor odometry, not to
   // stop on it precisely: a looser convergence, and no final heading.
   double waypoint_done_enter_error = 0.06;

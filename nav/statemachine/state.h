@@ -92,6 +92,7 @@ struct State {
   Timestamp last_homing_frame{0};
   bool final_align = false;  // POSE_STABILIZATION's final heading alignment
   double lost_s = 0;         // homing: too few matches or camera stale, accumulated
+  double held_s = 0;         // homing: held by the grid, accumulated
   int avoid_side = 0;        // OBSTACLE_AVOIDANCE: +1 obstacle kept on the left, -1 right
   double avoid_elapsed_s = 0;
   int last_avoid_side = 0;

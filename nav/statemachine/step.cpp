@@ -145,6 +145,7 @@ class Stepper {
     s().converged_frames = 0;
     s().final_align = false;
     s().lost_s = 0;
+    s().held_s = 0;
     s().avoid_elapsed_s = 0;
     s().blocked_wait_s = 0;
   }
@@ -1094,7 +1095,16 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
                                p_.homing_speed_gain, p_.homing_max_speed_mps, p_.max_turn_radps);
   // Homing is driven by the camera, but it must not run into someone who stepped in the way:
   // the grid still limits the speed when it is fresh (homing does not wait for it otherwise).
-  return grid_fresh_ ? ConstrainByGrid(cmd) : cmd;
+  if (!grid_fresh_) return cmd;
+  const Twist held = ConstrainByGrid(cmd);
+  if (cmd.v_mps > 0 && held.v_mps <= 0) {
+    s().held_s += dt_;
+    if (s().held_s > p_.homing_held_timeout_s) {
+      HomingFailed(t);
+      return {};
+    }
+  }
+  return held;
 }
 
 void Stepper::Finish(Twist cmd, const State& prev) {

@@ -754,6 +754,28 @@ TEST(PhasesTest, HomingSlowsForAnObstacleInTheWay) {
   EXPECT_GT(h.out.wheels.v_mps, 0);
 }
 
+// Homing does not go round: held by what stands where the home vector points (a wall between the
+// robot and a node beyond it) for Params::homing_held_timeout_s in all, it is a homing failure,
+// which relocalizes, instead of standing there until homing_timeout_s.
+TEST(PhasesTest, HomingHeldByAnObstacleForLongIsAHomingFailure) {
+  testing::Harness h;
+  h.ToPoseStabilization();
+  h.in.odom.pose = Pose2{0, 0, 0};
+  h.PutWallAhead(0.3);
+  h.SeeNode(2, 80, 0.5, 0.4, 0.0);
+  const int held = static_cast<int>(h.p.homing_held_timeout_s / Harness::kDt);
+  h.Steps(held - 5);
+  EXPECT_EQ(h.s.phase, Phase::kPoseStabilization);
+  EXPECT_EQ(h.s.hold, Reason::kObstacleBlocked);
+  h.ClearGrid();  // free for a moment: the held time is not reset
+  h.Steps(10);
+  EXPECT_EQ(h.s.phase, Phase::kPoseStabilization);
+  h.PutWallAhead(0.3);
+  h.Steps(10);
+  EXPECT_EQ(h.s.mode, Mode::kLocalizing);
+  EXPECT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
+}
+
 // A node the route only passes through re-anchors odometry; when its homing fails and odometry
 // is still trusted, the robot drives on to the next node instead of relocalizing.
 TEST(PhasesTest, PassThroughHomingFailureDrivesOnToTheNextNode) {
