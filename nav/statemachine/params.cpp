@@ -56,7 +56,7 @@ Status Params::Validate() const {
   OMNI_REQUIRE(avoid_trigger_distance_m > obstacle_stop_distance_m &&
                    avoid_trigger_distance_m <= obstacle_lookahead_m,
                "avoid_trigger_distance_m");
-  OMNI_REQUIRE(avoid_wait_s >= 0 && std::isfinite(avoid_wait_s), "avoid_wait_s");
+  OMNI_REQUIRE(NonNegative(avoid_wait_s), "avoid_wait_s");
   OMNI_REQUIRE(Positive(contour_follow_timeout_s), "contour_follow_timeout_s");
   OMNI_REQUIRE(NonNegative(contour_leash_m), "contour_leash_m");
   OMNI_REQUIRE(NonNegative(contour_leave_min_s), "contour_leave_min_s");
