@@ -164,6 +164,8 @@ json RunOne(const Config& cfg, const std::string& run_name, const GridViews& cur
          {"ae_deg",
           std::isnan(res.stats.ae_rad[i]) ? json(nullptr) : json(Deg(res.stats.ae_rad[i]))},
          {"positive", c.obs.positive_matches},
+         // The home vector's norm is what POSE_STABILIZATION thresholds (homing_error).
+         {"home_norm", c.obs.has_vector ? json(c.obs.home.norm()) : json(nullptr)},
          {"score", c.obs.score.entropy},
          {"reason", c.obs.reason}});
   }

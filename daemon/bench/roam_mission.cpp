@@ -81,6 +81,9 @@ sm::Params MissionParams() {
   p.homing_done_refine_error = 0.01;
   p.homing_speed_gain = 0.6;
   p.homing_max_speed_mps = 0.15;
+  // Eq. 4 at this gain drives 9 mm/s at the enter threshold: the refinement's 4 s covered too
+  // little of the last centimetres (Params::homing_min_speed_mps).
+  p.homing_min_speed_mps = 0.02;
   // The product's floor (etc/omninav.toml) and localization's acceptance floor. It was 20 here:
   // the apartment's bare bedroom node validates with 13 matches at its own place, so homing
   // onto it counted as lost even on arrival (seed 3: settled 2.6 cm off it with 19 matches, then

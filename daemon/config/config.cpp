@@ -360,6 +360,7 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   r.Real("homing_error_exit", &c.homing_error_exit, 0.0, 10.0, true);
   r.Real("homing_error_refine", &c.homing_error_refine, 0.0, 10.0);
   r.Real("homing_refine_s", &c.homing_refine_s, 0.0, 600.0);
+  r.Integer("homing_average_frames", &c.homing_average_frames, 1, kMaxHomingAverageFrames);
   r.Real("homing_fail_s", &c.homing_fail_s, 0.0, 600.0, true);
   r.Integer("homing_min_matches", &c.homing_min_matches, 1, 100000);
   r.Real("k_alpha", &c.k_alpha, -100.0, 0.0);
@@ -367,6 +368,7 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   r.Real("min_waypoint_score", &c.min_waypoint_score, 0.0, 100.0);
   r.Real("homing_speed_gain", &c.homing_speed_gain, 0.0, 10.0, true);
   r.Real("homing_max_speed_mps", &c.homing_max_speed_mps, 0.0, 5.0, true);
+  r.Real("homing_min_speed_mps", &c.homing_min_speed_mps, 0.0, 5.0);
   r.Real("final_heading_tolerance_rad", &c.final_heading_tolerance_rad, 0.0, 3.2, true);
   r.Finish();
   if (c.homing_error_exit < c.homing_error_enter)
@@ -374,6 +376,8 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   if (c.homing_error_refine > c.homing_error_enter)
     errors->push_back("[nav] homing_error_refine must be <= homing_error_enter");
   if (c.k_alpha >= 0.0) errors->push_back("[nav] k_alpha: must be < 0 (Eq. 4)");
+  if (c.homing_min_speed_mps > c.homing_max_speed_mps)
+    errors->push_back("[nav] homing_min_speed_mps must be <= homing_max_speed_mps");
 }
 
 void ReadSim(TableReader& r, SimConfig& c, const std::string& base_dir) {

@@ -106,6 +106,10 @@ struct CanConfig {
   double accel_mps2 = 1.0;
 };
 
+// The state machine's bound (sm::kMaxHomingAverageFrames; daemon.cpp asserts they agree). Kept
+// here so the config library does not depend on the navigation one.
+inline constexpr int kMaxHomingAverageFrames = 8;
+
 struct NavConfig {
   double max_speed_mps = 0.4;
   double max_turn_rate_radps = 1.0;
@@ -122,6 +126,8 @@ struct NavConfig {
   double homing_error_exit = 0.08;   // ... and resumes above this (hysteresis)
   double homing_error_refine = 0.0;  // a goal settles at once only below this (0: off) ...
   double homing_refine_s = 4.0;      // ... and below enter after homing on this long
+  int homing_average_frames = 3;     // settling decided on the mean error of this many frames
+                                     // (at most kMaxHomingAverageFrames)
   double homing_fail_s = 5.0;        // too few matches for this long: relocalize and replan
   int homing_min_matches = 12;
   double k_alpha = -2.0;            // Eq. 4: v = exp(k_alpha * alpha^2) |v|, k_alpha < 0
@@ -129,6 +135,7 @@ struct NavConfig {
   double min_waypoint_score = 0.5;  // entropy score below which a node is a poor waypoint
   double homing_speed_gain = 0.5;   // homing vector norm -> m/s in pose stabilization
   double homing_max_speed_mps = 0.2;
+  double homing_min_speed_mps = 0.0;          // Eq. 4's crawl near the goal raised to this (0: off)
   double final_heading_tolerance_rad = 0.03;  // at the goal: aligned to its stored heading
 };
 

@@ -121,10 +121,13 @@ sm::Params ParamsFromConfig(const Config& c) {
   p.homing_done_exit_error = n.homing_error_exit;
   p.homing_done_refine_error = n.homing_error_refine;
   p.homing_done_refine_s = n.homing_refine_s;
+  static_assert(kMaxHomingAverageFrames == sm::kMaxHomingAverageFrames);
+  p.homing_done_average_frames = n.homing_average_frames;
   p.homing_min_matches = n.homing_min_matches;
   p.homing_fail_timeout_s = n.homing_fail_s;
   p.homing_speed_gain = n.homing_speed_gain;
   p.homing_max_speed_mps = n.homing_max_speed_mps;
+  p.homing_min_speed_mps = n.homing_min_speed_mps;
   p.final_heading_tolerance_rad = n.final_heading_tolerance_rad;
   p.camera_timeout_s =
       std::max(p.camera_timeout_s, 2.0 * static_cast<double>(c.camera.stale_timeout_ms) / 1000.0);

@@ -16,6 +16,13 @@ obstacle::Twist Eq4Command(double u_x, double u_y, double k_alpha, double K_alph
   return t;
 }
 
+double Eq4SpeedFloor(double u_x, double u_y, double k_alpha, double min_speed_mps) {
+  const double norm = std::hypot(u_x, u_y);
+  if (!(norm > 0) || !std::isfinite(norm) || !(min_speed_mps > 0)) return 0;
+  const double alpha = std::atan2(u_y, u_x);
+  return std::exp(k_alpha * alpha * alpha) * min_speed_mps;
+}
+
 double TurnCommand(double error_rad, double gain_per_s, double min_turn_radps,
                    double max_turn_radps) {
   if (error_rad == 0 || !std::isfinite(error_rad)) return 0;

@@ -16,6 +16,11 @@ namespace omninav::sm {
 obstacle::Twist Eq4Command(double u_x, double u_y, double k_alpha, double K_alpha_per_s,
                            double speed_gain, double max_speed_mps, double max_turn_radps);
 
+// The forward speed Eq. 4 is raised to near the goal: min_speed_mps e^{k_alpha alpha^2}, so a
+// vector pointing sideways still turns the robot before it drives. 0 for a zero vector or
+// min_speed_mps 0.
+double Eq4SpeedFloor(double u_x, double u_y, double k_alpha, double min_speed_mps);
+
 // w = gain * error, saturated to +-max_turn_radps and raised to +-min_turn_radps (so a small
 // error still turns past the drives' dead band). Zero error gives zero.
 double TurnCommand(double error_rad, double gain_per_s, double min_turn_radps,

@@ -1,5 +1,7 @@
 #include "nav/statemachine/params.h"
 
+#include "nav/statemachine/state.h"
+
 #include <cmath>
 #include <string>
 
@@ -76,6 +78,11 @@ Status Params::Validate() const {
   OMNI_REQUIRE(NonNegative(homing_done_refine_s), "homing_done_refine_s");
   OMNI_REQUIRE(homing_done_hold_cycles >= 1, "homing_done_hold_cycles");
   OMNI_REQUIRE(homing_done_hold_frames >= 1, "homing_done_hold_frames");
+  OMNI_REQUIRE(
+      homing_done_average_frames >= 1 && homing_done_average_frames <= kMaxHomingAverageFrames,
+      "homing_done_average_frames");
+  OMNI_REQUIRE(NonNegative(homing_min_speed_mps) && homing_min_speed_mps <= homing_max_speed_mps,
+               "homing_min_speed_mps");
   OMNI_REQUIRE(homing_min_matches >= 0, "homing_min_matches");
   OMNI_REQUIRE(homing_done_min_matches >= 0, "homing_done_min_matches");
   OMNI_REQUIRE(homing_done_reference_fraction >= 0 && homing_done_reference_fraction <= 1,

@@ -93,6 +93,18 @@ struct Params {
   // cycles, and a single noisy frame under the threshold is no evidence of arrival (seen in the
   // roam: settled on one frame 10.6 cm off the node, with per-frame noise of ~5 cm).
   int homing_done_hold_frames = 3;
+  // Settling is decided on the mean error of the last this many frames, not on one frame's: at
+  // the goal one frame's error scatters by +-0.01-0.02 about its trend, and with the hysteresis
+  // (exit well above enter) one low frame latched the settle. Apartment roam, seed 5, target 3:
+  // errors 0.028, 0.027, then one frame 0.003 (below refine_error), settled 6.9 cm short; the
+  // frames after it were 0.014 and 0.030. 1: the current frame alone.
+  int homing_done_average_frames = 3;
+  // Eq. 4's speed is proportional to the error, so near the goal it crawls (0.6 mm/s per 0.001
+  // of error with the roam's gain): the refinement's bounded time then covers a centimetre or
+  // two, and real drives have a dead band there. Below this the forward speed is raised to it
+  // (still scaled by e^{k_alpha alpha^2}, so a vector pointing sideways still turns first).
+  // 0: Eq. 4 as the paper has it.
+  double homing_min_speed_mps = 0;
   // Homing that settles where odometry disagrees is a false equilibrium of the image error, not
   // arrival: the rendered fields (omninav-bench homing) have such sinks 1-1.5 m from a node, e.g.
   // beside a box or a near wall, and a run was reported reached 1.6 m off the node (its

@@ -13,6 +13,9 @@
 
 namespace omninav::sm {
 
+// The most frames Params::homing_done_average_frames may average (the ring in State).
+inline constexpr int kMaxHomingAverageFrames = 8;
+
 struct WheelCommand {
   double v_mps = 0;
   double w_radps = 0;
@@ -89,6 +92,10 @@ struct State {
   double refine_s = 0;       // ... time homed on below the enter threshold (refine_error)
   int converged_cycles = 0;  // cycles settled
   int converged_frames = 0;  // ... and camera frames (distinct visual stamps) in them
+  // The last frames' homing errors (a ring; Params::homing_done_average_frames) and how many
+  // this phase has seen.
+  float recent_errors[kMaxHomingAverageFrames] = {};
+  int recent_error_count = 0;
   Timestamp last_homing_frame{0};
   bool final_align = false;  // POSE_STABILIZATION's final heading alignment
   double lost_s = 0;         // homing: too few matches or camera stale, accumulated

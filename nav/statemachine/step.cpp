@@ -143,6 +143,7 @@ class Stepper {
     s().refine_s = 0;
     s().converged_cycles = 0;
     s().converged_frames = 0;
+    s().recent_error_count = 0;
     s().final_align = false;
     s().lost_s = 0;
     s().held_s = 0;
@@ -1045,16 +1046,29 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   }
 
   // Hysteresis: settle below the enter threshold, unsettle only above the exit threshold, so
-  // noise around one threshold cannot make the robot start and stop.
-  const double err = v.homing_error;
+  // noise around one threshold cannot make the robot start and stop. Both on the mean of the
+  // last frames (Params::homing_done_average_frames): one frame's error is too noisy to latch.
   const double enter = t.pass_through ? p_.waypoint_done_enter_error : p_.homing_done_enter_error;
   const double exit = t.pass_through ? p_.waypoint_done_exit_error : p_.homing_done_exit_error;
   const bool new_frame = v.stamp != s().last_homing_frame;
   s().last_homing_frame = v.stamp;
+  if (new_frame) {
+    s().recent_errors[s().recent_error_count % kMaxHomingAverageFrames] = v.homing_error;
+    ++s().recent_error_count;
+  }
+  const int averaged = std::min(s().recent_error_count, p_.homing_done_average_frames);
+  double err = v.homing_error;
+  if (averaged > 0) {
+    double sum = 0;
+    for (int i = 1; i <= averaged; ++i)
+      sum += double{s().recent_errors[(s().recent_error_count - i) % kMaxHomingAverageFrames]};
+    err = sum / averaged;
+  }
+  const bool enough_frames = s().recent_error_count >= p_.homing_done_average_frames;
   // A weak view steers but does not certify arrival at a stop (Params::homing_done_min_matches).
   // A node the route passes only re-anchors odometry: its homing is not held up by this.
   const bool certifiable = t.pass_through || v.positive_matches >= DoneMinMatches(v);
-  bool below = err <= enter;
+  bool below = enough_frames && err <= enter;
   if (below && !s().settled && !t.pass_through && p_.homing_done_refine_error > 0 &&
       err > p_.homing_done_refine_error) {
     // Home on a little nearer first (Params::homing_done_refine_error), for a bounded time.
@@ -1091,8 +1105,10 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
     }
     return {};
   }
-  const Twist cmd = Eq4Command(v.home_vx, v.home_vy, p_.eq4_k_alpha, p_.eq4_K_alpha_per_s,
-                               p_.homing_speed_gain, p_.homing_max_speed_mps, p_.max_turn_radps);
+  Twist cmd = Eq4Command(v.home_vx, v.home_vy, p_.eq4_k_alpha, p_.eq4_K_alpha_per_s,
+                         p_.homing_speed_gain, p_.homing_max_speed_mps, p_.max_turn_radps);
+  cmd.v_mps = std::max(
+      cmd.v_mps, Eq4SpeedFloor(v.home_vx, v.home_vy, p_.eq4_k_alpha, p_.homing_min_speed_mps));
   // Homing is driven by the camera, but it must not run into someone who stepped in the way:
   // the grid still limits the speed when it is fresh (homing does not wait for it otherwise).
   if (!grid_fresh_) return cmd;

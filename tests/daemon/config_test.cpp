@@ -80,6 +80,8 @@ left_inverted = true
 max_speed_mps = 0.25
 obstacle_wait_s = 0
 obstacle_leash_m = 1.2
+homing_average_frames = 5
+homing_min_speed_mps = 0.03
 )",
                        "t.toml", "/tmp");
   ASSERT_TRUE(c.ok()) << c.status().message();
@@ -90,6 +92,8 @@ obstacle_leash_m = 1.2
   EXPECT_DOUBLE_EQ(c->nav.max_speed_mps, 0.25);
   EXPECT_DOUBLE_EQ(c->nav.obstacle_wait_s, 0.0);  // 0: go round at once
   EXPECT_DOUBLE_EQ(c->nav.obstacle_leash_m, 1.2);
+  EXPECT_EQ(c->nav.homing_average_frames, 5);
+  EXPECT_DOUBLE_EQ(c->nav.homing_min_speed_mps, 0.03);
 }
 
 struct BadCase {
@@ -129,6 +133,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[nav]\nobstacle_wait_s = -1\n", "[nav] obstacle_wait_s = -1"},
         BadCase{"[nav]\nhoming_error_refine = 0.06\n", "homing_error_refine must be <="},
         BadCase{"[nav]\nobstacle_leash_m = -0.5\n", "[nav] obstacle_leash_m = -0.5"},
+        BadCase{"[nav]\nhoming_average_frames = 0\n", "[nav] homing_average_frames = 0"},
+        BadCase{"[nav]\nhoming_average_frames = 9\n", "[nav] homing_average_frames = 9"},
+        BadCase{"[nav]\nhoming_min_speed_mps = 0.3\n", "homing_min_speed_mps must be <="},
         BadCase{"[camera.omni]\ninner_radius_px = 300\n", "[camera.omni]"},
         BadCase{"[camera.omni]\npoly = [1, 2]\n", "[camera.omni] poly: expected an array of 3"},
         BadCase{"[camera.omni]\nimage_width_px = 800\n", "must match [camera] width_px"},

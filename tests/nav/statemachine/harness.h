@@ -22,6 +22,10 @@ class Harness {
     in.obstacles.valid = true;
     in.visual.valid = true;
     in.visual.node = kNoNode;
+    // Every step is a new camera frame here, and the phase tests set the error frame by frame:
+    // they see the settle logic on each frame's error. Averaging over frames (the product's
+    // default) has its own tests, which set this back.
+    p.homing_done_average_frames = 1;
   }
 
   State s;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "nav/statemachine/motion_laws.h"
 #include "tests/nav/statemachine/harness.h"
 
 namespace omninav::sm {
@@ -448,6 +449,73 @@ TEST(PhasesTest, HomingRefinesBelowTheEnterThresholdForABoundedTime) {
   at_once.SeeNode(2, 80, 0.5 * at_once.p.homing_done_refine_error, 0.001, 0.0);
   at_once.Step();
   EXPECT_TRUE(at_once.s.settled);
+}
+
+// Settling is decided on the mean of the last frames' errors: one low frame among frames above
+// the enter threshold does not settle the robot (the roam's 6.9 cm short arrival), and homing
+// drives on through it; frames that are low on average do settle it.
+TEST(PhasesTest, HomingSettlesOnTheMeanErrorOfTheLastFrames) {
+  Harness h;
+  h.p.homing_done_average_frames = 3;
+  h.p.homing_done_refine_error = 0.4 * h.p.homing_done_enter_error;
+  h.ToPoseStabilization();
+  const double above = 1.4 * h.p.homing_done_enter_error;
+  const double low = 0.1 * h.p.homing_done_refine_error;
+  for (int i = 0; i < 5; ++i) {
+    h.SeeNode(2, 80, above, above, 0.0);
+    h.Step();
+  }
+  h.SeeNode(2, 80, low, low, 0.0);  // one frame below the refine threshold
+  h.Step();
+  EXPECT_FALSE(h.s.settled);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+  h.SeeNode(2, 80, above, above, 0.0);
+  h.Step();
+  EXPECT_FALSE(h.s.settled);
+  h.SeeNode(2, 80, low, low, 0.0);
+  h.Steps(2);
+  EXPECT_FALSE(h.s.settled);  // the mean of (above, low, low) is still above refine
+  h.Step();
+  EXPECT_TRUE(h.s.settled);  // three low frames
+  h.Steps(h.p.homing_done_hold_cycles);
+  EXPECT_TRUE(h.s.final_align);
+
+  // Entering the phase starts the average again: the first frames alone do not settle it.
+  Harness f;
+  f.p = h.p;
+  f.ToPoseStabilization();
+  f.SeeNode(2, 80, low, low, 0.0);
+  f.Steps(f.p.homing_done_average_frames - 1);
+  EXPECT_FALSE(f.s.settled);
+  f.Step();
+  EXPECT_TRUE(f.s.settled);
+}
+
+// Near the goal Eq. 4 crawls; homing_min_speed_mps raises the forward speed to a floor, scaled
+// like Eq. 4 by the vector's direction, so a vector to the side still turns the robot first.
+TEST(PhasesTest, HomingSpeedFloorNearTheGoal) {
+  Harness h;
+  h.p.homing_min_speed_mps = 0.1;
+  h.ToPoseStabilization();
+  const double e = 1.5 * h.p.homing_done_exit_error;  // not settled
+  h.SeeNode(2, 80, e, e, 0.0);                        // ahead
+  h.Steps(50);                                        // past the acceleration limit
+  const double eq4 = h.p.homing_speed_gain * e;
+  ASSERT_LT(eq4, h.p.homing_min_speed_mps);
+  EXPECT_NEAR(h.out.wheels.v_mps, h.p.homing_min_speed_mps, 1e-3);
+  h.SeeNode(2, 80, e, 0.0, e);  // to the left: turn, barely drive
+  h.Steps(3);
+  EXPECT_GT(h.out.wheels.w_radps, 0);
+  EXPECT_LT(h.out.wheels.v_mps,
+            h.p.homing_min_speed_mps * std::exp(h.p.eq4_k_alpha * M_PI * M_PI / 4) + 1e-6);
+  // Far from the goal Eq. 4 is faster than the floor and is left alone.
+  const double far = 1.75 * h.p.homing_min_speed_mps / h.p.homing_speed_gain;
+  ASSERT_LT(h.p.homing_speed_gain * far, h.p.homing_max_speed_mps);
+  h.SeeNode(2, 80, far, far, 0.0);
+  h.Steps(50);
+  EXPECT_NEAR(h.out.wheels.v_mps, h.p.homing_speed_gain * far, 1e-3);
+  EXPECT_EQ(Eq4SpeedFloor(0, 0, h.p.eq4_k_alpha, 0.02), 0);  // no vector: no speed
+  EXPECT_EQ(Eq4SpeedFloor(0.01, 0, h.p.eq4_k_alpha, 0), 0);  // off
 }
 
 // One camera frame under the threshold, held for many control cycles, does not end homing: the
