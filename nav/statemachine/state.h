@@ -38,6 +38,10 @@ struct State {
   bool map_pose_known = false;
   Pose2 map_from_odom;
   double odom_since_pin_m = 0;  // travelled since the map pose was last pinned to a node
+  // The node the last pin's localization recognised (kNoNode after any other pin): the robot
+  // was put on it from wherever near it the robot stood, so odometry since then says nothing
+  // about where homing onto that node should settle.
+  uint32_t localized_node = kNoNode;
   // A homing or localization failure with trusted odometry: the node the robot last stood at
   // and the map pose kept from odometry (the replan starts there, without start stabilization).
   uint32_t fallback_node = kNoNode;

@@ -162,6 +162,7 @@ class Stepper {
     s().map_from_odom = Compose(Pose2{x, y, theta}, Inverse(in_.odom.pose));
     s().map_pose_known = true;
     s().odom_since_pin_m = 0;
+    s().localized_node = kNoNode;
     s().fallback_node = kNoNode;
     s().homing_refused_node = kNoNode;
     s().disputed_node = kNoNode;
@@ -174,9 +175,13 @@ class Stepper {
   Pose2 Map() const { return MapPose(out_.state, in_.odom.pose); }
   // Homing settled, but trusted odometry puts the robot too far from the target to believe it
   // (Params::homing_odometry_check_m). Not while confirming an ambiguous localization: there the
-  // map pose is not the robot's.
+  // map pose is not the robot's; nor onto the node a localization's pin put the robot on from
+  // wherever it stood (apartment roam, seed 5: accepted 0.8 m from node 17, homing onto it
+  // then travelled 0.7 m and was refused, and the robot lost the way to its goal).
   bool SettledOffOdometry(const Target& t) const {
-    if (out_.state.confirm_node != kNoNode || !OdometryTrusted()) return false;
+    if (out_.state.confirm_node != kNoNode || t.node == out_.state.localized_node ||
+        !OdometryTrusted())
+      return false;
     return FarFromOdometry(t.pose, p_.homing_odometry_check_m);
   }
   // Whether `node_pose` is farther from the odometry map pose than base_m + the drift allowance
@@ -718,6 +723,7 @@ Twist Stepper::RunLocalizing() {
                                    ? WrapAngle(r.node_pose.theta_rad + double{r.rotation_rad})
                                    : (s().map_pose_known ? Map().theta_rad : r.node_pose.theta_rad);
         Pin(r.node_pose.x_m, r.node_pose.y_m, heading);
+        s().localized_node = r.node;
       }
       s().current_node = r.node;
       Log(Event::kLocalized, Reason::kNone, r.node);

@@ -77,6 +77,37 @@ TEST(LostTest, ALocalizationFarFromTrustedOdometryIsConfirmedByHoming) {
   EXPECT_EQ(h.s.disputed_node, kNoNode);
 }
 
+// A localization puts the robot on the node it recognised, wherever near it the robot stood:
+// homing onto that node then travels that offset, and odometry since that pin is no reason to
+// refuse where homing settles.
+TEST(LostTest, HomingAfterALocalizationPinIsNotCheckedAgainstOdometry) {
+  Harness h;
+  ToRelocalizingAfterHomingFailure(h);
+  Answer(h, true, 3, Pose2{2.5, 0.5, 0});  // believed at once (0.8 m from odometry)
+  ASSERT_EQ(h.s.phase, Phase::kPlanning);
+  h.p.stabilize_at_start = true;
+  Route r;
+  r.request_id = h.Get(EffectKind::kPlanRoute).request_id;
+  r.found = true;
+  r.start_node = 3;
+  r.start_pose = Pose2{2.5, 0.5, 0};
+  r.num_legs = 1;
+  r.legs[0].to_node = 2;
+  r.legs[0].target = Pose2{2, 0, 0};
+  r.legs[0].has_target_heading = true;
+  h.SendRoute(r);
+  ASSERT_EQ(h.s.phase, Phase::kPoseStabilization);
+  ASSERT_EQ(h.s.vision_target_node, 3u);
+  // The robot really stood 0.7 m from node 3: homing drives it there, then settles.
+  h.in.odom.pose.x_m += 0.7;
+  h.SeeNode(3, 80, 0.0);
+  h.Steps(h.p.homing_done_hold_cycles + 2);
+  EXPECT_EQ(h.LastEvent(Event::kHomingDisagreesWithOdometry), nullptr);
+  EXPECT_EQ(h.s.leg_index, 0);  // believed: on to the leg to node 2
+  EXPECT_LT(Distance(MapPose(h.s, h.in.odom.pose), Pose2{2.5, 0.5, 0}), 1e-9);  // pinned there
+  EXPECT_EQ(h.s.localized_node, kNoNode);
+}
+
 TEST(LostTest, AFailedConfirmationKeepsTheOdometryPose) {
   Harness h;
   ToRelocalizingAfterHomingFailure(h);
