@@ -898,6 +898,17 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
         s().blocked_wait_s = 0;
         return ConstrainByGrid(cmd);
       }
+      // What blocks is only on the arc that turns toward the target, not on the straight line
+      // to it: turn on the spot to face the target and drive on then. Contour following leaves
+      // the outline exactly when that line is clear (TargetDirectionClear); driving off at once
+      // curved the robot back into the outline, and GENERAL_POSITIONING and OBSTACLE_AVOIDANCE
+      // took turns every second for two minutes without the robot moving (apartment roam, seed
+      // 5, target 21: beside the corridor's wall between nodes 8 and 7).
+      if (TargetDirectionClear(t, dist)) {
+        s().blocked_wait_s = 0;
+        return Twist{0.0, TurnCommand(bearing, p_.gp_heading_gain_per_s, p_.align_min_turn_radps,
+                                      p_.max_turn_radps)};
+      }
       const bool recent = s().last_avoid_side != 0 &&
                           ToSeconds(now_ - s().last_avoid_end) < p_.contour_follow_timeout_s;
       // Stand and look first (Params::avoid_wait_s); back from going round it, go on round.

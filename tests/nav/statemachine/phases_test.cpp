@@ -199,6 +199,32 @@ TEST(PhasesTest, WaitsForWhatBlocksTheEdgeToMoveOn) {
   EXPECT_EQ(back.s.phase, Phase::kObstacleAvoidance);
 }
 
+// Beside a wall, facing into it, with the target along it: every forward arc meets the wall but
+// the straight line to the target is clear. General positioning turns on the spot to face the
+// target and drives on, instead of going round the wall (and back, as contour following leaves
+// once that line is clear).
+TEST(PhasesTest, TurnsOnTheSpotWhenOnlyTheArcToTheTargetIsBlocked) {
+  Harness h;
+  h.ToGeneralPositioning();  // at (0, 0), node 2 at (2, 0)
+  auto& g = h.in.obstacles;
+  g.origin_x_m = -2.0f;
+  g.origin_y_m = -2.0f;
+  const int iy = static_cast<int>((0.34 - g.origin_y_m) / g.cell_m);  // a wall along y = 0.34
+  for (int ix = 30; ix < 70; ++ix) g.set(ix, iy, true);
+  g.occupied_count = 40;
+  h.in.odom.pose.theta_rad = 0.7;  // facing into it
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_LT(h.out.wheels.w_radps, 0);  // toward the target
+  h.Steps(static_cast<int>(2 * h.p.avoid_wait_s / Harness::kDt));
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);  // not going round the wall
+  h.in.odom.pose.theta_rad = 0.0;                    // turned to face the target
+  h.Steps(30);
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+}
+
 TEST(PhasesTest, ObstacleBeyondTheTargetIsIgnored) {
   Harness h;
   h.ToGeneralPositioning();
