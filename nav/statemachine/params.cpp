@@ -78,6 +78,9 @@ Status Params::Validate() const {
   OMNI_REQUIRE(NonNegative(homing_done_refine_s), "homing_done_refine_s");
   OMNI_REQUIRE(homing_done_hold_cycles >= 1, "homing_done_hold_cycles");
   OMNI_REQUIRE(homing_done_hold_frames >= 1, "homing_done_hold_frames");
+  OMNI_REQUIRE(NonNegative(pan_sweep_rad) && pan_sweep_rad < pan_max_rad, "pan_sweep_rad");
+  OMNI_REQUIRE(Positive(pan_sweep_period_s), "pan_sweep_period_s");
+  OMNI_REQUIRE(NonNegative(pan_sweep_min_speed_mps), "pan_sweep_min_speed_mps");
   OMNI_REQUIRE(
       homing_done_average_frames >= 1 && homing_done_average_frames <= kMaxHomingAverageFrames,
       "homing_done_average_frames");

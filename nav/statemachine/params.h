@@ -183,6 +183,15 @@ struct Params {
   // Stereo head pan follows the commanded motion.
   double pan_lookahead_s = 1.0;
   double pan_max_rad = 1.2;
+  // ... and, driving at pan_sweep_min_speed_mps or more, sweeps +-pan_sweep_rad about that
+  // direction over pan_sweep_period_s. The head's view is +-33 deg; every contact the robot
+  // caused in the session-12 roams (7 in 600 targets) was with someone 44-78 deg off the
+  // heading, standing or walking alongside at 0.22-0.40 m/s, who had never been in the grid.
+  // With the sweep the grid sees +-58 deg within a period (its memory is 2-7 s) and the front
+  // +-8 deg at every moment. 0: off.
+  double pan_sweep_rad = 0.44;
+  double pan_sweep_period_s = 2.0;
+  double pan_sweep_min_speed_mps = 0.2;
   // Look before driving off: in GENERAL_POSITIONING and OBSTACLE_AVOIDANCE the robot starts to
   // move forward (from below look_start_speed_mps) only once the newest stereo frame looked
   // within this of where the arc goes (the head's pan target for it); until then it holds v at 0

@@ -1166,9 +1166,20 @@ void Stepper::Finish(Twist cmd, const State& prev) {
   out_.wheels.v_mps = limit(cmd.v_mps, s().last_command.v_mps, p_.max_accel_mps2);
   out_.wheels.w_radps = limit(cmd.w_radps, s().last_command.w_radps, p_.max_turn_accel_radps2);
   s().last_command = out_.wheels;
-  out_.pan_target_rad = look_pan_rad_ ? *look_pan_rad_
-                                      : obstacle::DesiredPanRad(cmd.v_mps, cmd.w_radps,
-                                                                p_.pan_lookahead_s, p_.pan_max_rad);
+  if (look_pan_rad_) {
+    out_.pan_target_rad = *look_pan_rad_;
+  } else {
+    double pan =
+        obstacle::DesiredPanRad(cmd.v_mps, cmd.w_radps, p_.pan_lookahead_s, p_.pan_max_rad);
+    if (p_.pan_sweep_rad > 0 && cmd.v_mps >= p_.pan_sweep_min_speed_mps) {
+      // Look to the sides as well while driving fast (Params::pan_sweep_rad). A function of
+      // the time, so the machine stays pure.
+      const double phase =
+          2.0 * M_PI * std::fmod(ToSeconds(now_), p_.pan_sweep_period_s) / p_.pan_sweep_period_s;
+      pan = std::clamp(pan + p_.pan_sweep_rad * std::sin(phase), -p_.pan_max_rad, p_.pan_max_rad);
+    }
+    out_.pan_target_rad = pan;
+  }
 
   const bool targeting =
       s().mode == Mode::kNavigating && s().phase != Phase::kPlanning && s().phase != Phase::kNone;

@@ -824,6 +824,27 @@ TEST(PhasesTest, PanFollowsTheCommandedMotion) {
   EXPECT_EQ(h.out.pan_target_rad, 0);
 }
 
+// Driving fast, the head sweeps about the direction of travel, so the grid sees people beside
+// the robot's path; slow, it looks where the arc goes.
+TEST(PhasesTest, PanSweepsToTheSidesWhileDrivingFast) {
+  Harness h;
+  h.ToGeneralPositioning();  // straight toward node 2, 2 m ahead
+  double lo = 0, hi = 0;
+  const int period = static_cast<int>(h.p.pan_sweep_period_s / Harness::kDt);
+  for (int i = 0; i < 3 * period; ++i) {
+    h.Step();
+    if (h.out.wheels.v_mps < h.p.pan_sweep_min_speed_mps) continue;
+    EXPECT_LE(std::fabs(h.out.pan_target_rad), h.p.pan_sweep_rad + 0.05);
+    lo = std::min(lo, double{h.out.pan_target_rad});
+    hi = std::max(hi, double{h.out.pan_target_rad});
+  }
+  EXPECT_LT(lo, -0.8 * h.p.pan_sweep_rad);
+  EXPECT_GT(hi, 0.8 * h.p.pan_sweep_rad);
+  h.p.pan_sweep_rad = 0;  // off: straight ahead
+  h.Steps(3);
+  EXPECT_NEAR(h.out.pan_target_rad, 0, 0.05);
+}
+
 }  // namespace
 }  // namespace omninav::sm
 
