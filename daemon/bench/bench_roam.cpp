@@ -41,7 +41,7 @@ int RunRoam(const std::vector<std::string>& argv) {
   auto args = Args::Parse(argv,
                           {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out",
                            "db", "light-period"},
-                          {"quiet", "verbose"});
+                          {"quiet", "verbose", "trace-homing"});
   if (!args.ok()) {
     std::fprintf(stderr, "roam: %s\n", args.status().message().c_str());
     return 2;
@@ -51,7 +51,7 @@ int RunRoam(const std::vector<std::string>& argv) {
                  "usage: omninav-bench roam --world FILE [--targets N] [--people N] "
                  "[--lighting day|night|cycle] [--seed S] [--nodes N] [--light-period S] "
                  "[--json FILE] [--out DIR] "
-                 "[--db FILE] [--quiet]\n");
+                 "[--db FILE] [--quiet] [--verbose] [--trace-homing]\n");
     return 2;
   }
   auto targets = args->integer("targets", 20);
@@ -108,6 +108,7 @@ int RunRoam(const std::vector<std::string>& argv) {
   }
   roam::RoamMission& m = **mission;
   m.verbose = args->has("verbose");
+  m.trace_homing = args->has("trace-homing");
   m.log = [quiet](const std::string& line) {
     if (!quiet) std::printf("%s\n", line.c_str());
     std::fflush(stdout);

@@ -210,6 +210,18 @@ void RoamMission::Vision() {
   if (n == nullptr) return;
   in_.visual = services::ToVisualInput(Observe(*cur, n->features), target, robot_->now(),
                                        n->scored ? n->score_matches : 0);
+  if (trace_homing && log && state_.phase == sm::Phase::kPoseStabilization) {
+    const auto tp = robot_->true_pose();
+    char line[260];
+    std::snprintf(line, sizeof line,
+                  "      homing %.2f s  true (%.3f, %.3f, %.0f deg) node %u  err %.4f  u (%.4f, "
+                  "%.4f)  matches %d  settled %d  refine %.1f s  final_align %d",
+                  robot_->sim_seconds(), tp.x_m, tp.y_m, tp.heading_rad * 180 / M_PI, target,
+                  double{in_.visual.homing_error}, double{in_.visual.home_vx},
+                  double{in_.visual.home_vy}, in_.visual.positive_matches, state_.settled ? 1 : 0,
+                  state_.refine_s, state_.final_align ? 1 : 0);
+    log(line);
+  }
 }
 
 namespace {

@@ -105,6 +105,10 @@ class RoamMission {
   std::function<void(RoamMission&)> on_tick;
   std::function<void(const std::string&)> log;  // progress lines
   bool verbose = false;                         // also log every mode/phase change
+  // ... and every POSE_STABILIZATION frame: true pose, homing error and vector (robot frame),
+  // positive matches, the settle latch, refinement time and final alignment. What found that
+  // one low frame latched a settle 6.9 cm short (session 13).
+  bool trace_homing = false;
   // Wall and process CPU time spent per part (profiling the lockstep loop): vision, stereo, CAN
   // ticks, step. On the shared machine the CPU split is the meaningful one.
   double wall_vision_s = 0, wall_stereo_s = 0, wall_can_s = 0, wall_step_s = 0;
