@@ -6,21 +6,16 @@
 namespace omninav::sm {
 
 obstacle::Twist Eq4Command(double u_x, double u_y, double k_alpha, double K_alpha_per_s,
-                           double speed_gain, double max_speed_mps, double max_turn_radps) {
+                           double speed_gain, double min_speed_mps, double max_speed_mps,
+                           double max_turn_radps) {
   const double norm = std::hypot(u_x, u_y);
   if (!(norm > 0) || !std::isfinite(norm)) return {};
   const double alpha = std::atan2(u_y, u_x);
   obstacle::Twist t;
-  t.v_mps = std::min(max_speed_mps, std::exp(k_alpha * alpha * alpha) * norm * speed_gain);
+  t.v_mps = std::min(max_speed_mps, std::exp(k_alpha * alpha * alpha) *
+                                        std::max(norm * speed_gain, min_speed_mps));
   t.w_radps = std::clamp(K_alpha_per_s * alpha, -max_turn_radps, max_turn_radps);
   return t;
-}
-
-double Eq4SpeedFloor(double u_x, double u_y, double k_alpha, double min_speed_mps) {
-  const double norm = std::hypot(u_x, u_y);
-  if (!(norm > 0) || !std::isfinite(norm) || !(min_speed_mps > 0)) return 0;
-  const double alpha = std::atan2(u_y, u_x);
-  return std::exp(k_alpha * alpha * alpha) * min_speed_mps;
 }
 
 double TurnCommand(double error_rad, double gain_per_s, double min_turn_radps,

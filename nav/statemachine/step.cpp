@@ -1122,10 +1122,9 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
     }
     return {};
   }
-  Twist cmd = Eq4Command(v.home_vx, v.home_vy, p_.eq4_k_alpha, p_.eq4_K_alpha_per_s,
-                         p_.homing_speed_gain, p_.homing_max_speed_mps, p_.max_turn_radps);
-  cmd.v_mps = std::max(
-      cmd.v_mps, Eq4SpeedFloor(v.home_vx, v.home_vy, p_.eq4_k_alpha, p_.homing_min_speed_mps));
+  const Twist cmd =
+      Eq4Command(v.home_vx, v.home_vy, p_.eq4_k_alpha, p_.eq4_K_alpha_per_s, p_.homing_speed_gain,
+                 p_.homing_min_speed_mps, p_.homing_max_speed_mps, p_.max_turn_radps);
   // Homing is driven by the camera, but it must not run into someone who stepped in the way:
   // the grid still limits the speed when it is fresh (homing does not wait for it otherwise).
   if (!grid_fresh_) return cmd;

@@ -540,8 +540,10 @@ TEST(PhasesTest, HomingSpeedFloorNearTheGoal) {
   h.SeeNode(2, 80, far, far, 0.0);
   h.Steps(50);
   EXPECT_NEAR(h.out.wheels.v_mps, h.p.homing_speed_gain * far, 1e-3);
-  EXPECT_EQ(Eq4SpeedFloor(0, 0, h.p.eq4_k_alpha, 0.02), 0);  // no vector: no speed
-  EXPECT_EQ(Eq4SpeedFloor(0.01, 0, h.p.eq4_k_alpha, 0), 0);  // off
+  // No vector: no speed, floor or not.
+  EXPECT_EQ(Eq4Command(0, 0, h.p.eq4_k_alpha, 1.0, 0.5, 0.02, 0.2, 1.0).v_mps, 0);
+  // Floor off: the paper's law, |u| speed_gain straight ahead.
+  EXPECT_DOUBLE_EQ(Eq4Command(0.01, 0, h.p.eq4_k_alpha, 1.0, 0.5, 0.0, 0.2, 1.0).v_mps, 0.005);
 }
 
 // One camera frame under the threshold, held for many control cycles, does not end homing: the
