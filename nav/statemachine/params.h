@@ -188,8 +188,11 @@ struct Params {
   // caused in the session-12 roams (7 in 600 targets) was with someone 44-78 deg off the
   // heading, standing or walking alongside at 0.22-0.40 m/s, who had never been in the grid.
   // With the sweep the grid sees +-58 deg within a period (its memory is 2-7 s) and the front
-  // +-8 deg at every moment. 0: off.
-  double pan_sweep_rad = 0.44;
+  // +-8 deg at every moment. 0: off, the default: measured, it did not help. With +-0.44 rad the
+  // roams (0f470dd, seed 2, 100 targets) had 3 and 3 robot-caused contacts in the office and
+  // hall, with it off 1 and 0 (same binary otherwise): people walking at the robot from -27 to
+  // 19 deg were missed while the head was swept the other way.
+  double pan_sweep_rad = 0.0;
   double pan_sweep_period_s = 2.0;
   double pan_sweep_min_speed_mps = 0.2;
   // Look before driving off: in GENERAL_POSITIONING and OBSTACLE_AVOIDANCE the robot starts to

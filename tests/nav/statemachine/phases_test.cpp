@@ -830,6 +830,7 @@ TEST(PhasesTest, PanFollowsTheCommandedMotion) {
 // the robot's path; slow, it looks where the arc goes.
 TEST(PhasesTest, PanSweepsToTheSidesWhileDrivingFast) {
   Harness h;
+  h.p.pan_sweep_rad = 0.44;  // off by default (Params)
   h.ToGeneralPositioning();  // straight toward node 2, 2 m ahead
   double lo = 0, hi = 0;
   const int period = static_cast<int>(h.p.pan_sweep_period_s / Harness::kDt);
