@@ -89,6 +89,8 @@ sm::Params MissionParams() {
   // onto it counted as lost even on arrival (seed 3: settled 2.6 cm off it with 19 matches, then
   // relocalize_exhausted). Seeds 1-4 and 6, 10 targets: 48 of 50 reached, against 47 with 20.
   p.homing_min_matches = 12;
+  // The bare bedroom node 15 at night: 8-10 matches with the robot on it (Params).
+  p.homing_weak_view_min_matches = 6;
   p.final_heading_tolerance_rad = 0.02;
   return p;
 }
@@ -328,6 +330,12 @@ void RoamMission::HandleEffect(const sm::Effect& e) {
       break;
     }
     case sm::EffectKind::kLogEvent:
+      if (log && e.event == sm::Event::kWeakViewArrival) {
+        char line[96];
+        std::snprintf(line, sizeof line, "    weak view: node %u taken as reached on odometry",
+                      e.node);
+        log(line);
+      }
       recent_events_.push_back(e);
       break;
   }

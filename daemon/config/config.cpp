@@ -363,6 +363,8 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   r.Integer("homing_average_frames", &c.homing_average_frames, 1, kMaxHomingAverageFrames);
   r.Real("homing_fail_s", &c.homing_fail_s, 0.0, 600.0, true);
   r.Integer("homing_min_matches", &c.homing_min_matches, 1, 100000);
+  r.Integer("homing_weak_view_min_matches", &c.homing_weak_view_min_matches, 0, 100000);
+  r.Real("homing_weak_view_odometry_m", &c.homing_weak_view_odometry_m, 0.0, 10.0);
   r.Real("k_alpha", &c.k_alpha, -100.0, 0.0);
   r.Real("gain_alpha", &c.gain_alpha, 0.0, 100.0, true);
   r.Real("min_waypoint_score", &c.min_waypoint_score, 0.0, 100.0);
@@ -376,6 +378,8 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   if (c.homing_error_refine > c.homing_error_enter)
     errors->push_back("[nav] homing_error_refine must be <= homing_error_enter");
   if (c.k_alpha >= 0.0) errors->push_back("[nav] k_alpha: must be < 0 (Eq. 4)");
+  if (c.homing_weak_view_min_matches >= c.homing_min_matches)
+    errors->push_back("[nav] homing_weak_view_min_matches must be < homing_min_matches (0: off)");
   if (c.homing_min_speed_mps > c.homing_max_speed_mps)
     errors->push_back("[nav] homing_min_speed_mps must be <= homing_max_speed_mps");
 }

@@ -130,6 +130,11 @@ struct NavConfig {
                                      // (at most kMaxHomingAverageFrames)
   double homing_fail_s = 5.0;        // too few matches for this long: relocalize and replan
   int homing_min_matches = 12;
+  // A stop whose view stayed below homing_min_matches but at or above this, with a small image
+  // error, is reached where trusted odometry puts the robot within homing_weak_view_odometry_m
+  // of the node (0: off; sm::Params::homing_weak_view_min_matches says why).
+  int homing_weak_view_min_matches = 0;
+  double homing_weak_view_odometry_m = 0.15;
   double k_alpha = -2.0;            // Eq. 4: v = exp(k_alpha * alpha^2) |v|, k_alpha < 0
   double gain_alpha = 1.2;          // Eq. 4: omega = K_alpha * alpha
   double min_waypoint_score = 0.5;  // entropy score below which a node is a poor waypoint

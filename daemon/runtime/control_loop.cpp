@@ -324,6 +324,12 @@ void ControlLoop::HandleEffects(const sm::StepOutput& out, const ControlCommand*
                     "it on odometry, then homing again",
                     e.node);
         break;
+      case sm::Event::kWeakViewArrival:
+        OMNI_NOTICE(kLog,
+                    "node %u reached on a weak view (few matches), confirmed by odometry; the "
+                    "map pose is kept from odometry",
+                    e.node);
+        break;
       case sm::Event::kFaultResumed:
         OMNI_NOTICE(kLog, "fault reset: resuming the leg to node %u on odometry", e.node);
         break;

@@ -124,6 +124,8 @@ sm::Params ParamsFromConfig(const Config& c) {
   static_assert(kMaxHomingAverageFrames == sm::kMaxHomingAverageFrames);
   p.homing_done_average_frames = n.homing_average_frames;
   p.homing_min_matches = n.homing_min_matches;
+  p.homing_weak_view_min_matches = n.homing_weak_view_min_matches;
+  p.homing_weak_view_odometry_m = n.homing_weak_view_odometry_m;
   p.homing_fail_timeout_s = n.homing_fail_s;
   p.homing_speed_gain = n.homing_speed_gain;
   p.homing_max_speed_mps = n.homing_max_speed_mps;

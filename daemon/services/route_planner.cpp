@@ -65,29 +65,29 @@ sm::Route PlanRoute(uint32_t request_id, uint32_t from, uint32_t to,
 
 sm::Route PlanRouteFromPose(uint32_t request_id, const sm::Pose2& from_pose, uint32_t to,
                             std::span<const NodeView> nodes, std::span<const EdgeView> edges) {
-  std::vector<size_t> counts;
+  // Nearest first; a node the goal cannot be reached from (a part of the graph taught apart) is
+  // skipped for the next nearest.
+  std::vector<std::pair<double, const NodeView*>> by_distance;
   for (const NodeView& n : nodes)
-    if (n.features != nullptr) counts.push_back(n.features->size());
-  size_t floor = 0;
-  if (!counts.empty()) {
-    std::nth_element(counts.begin(), counts.begin() + counts.size() / 2, counts.end());
-    floor = counts[counts.size() / 2] / 2;
-  }
-  const NodeView* pick = nullptr;
-  double best = std::numeric_limits<double>::infinity();
-  for (const bool well_seen_only : {true, false}) {
-    for (const NodeView& n : nodes) {
-      if (well_seen_only && (n.features == nullptr || n.features->size() < floor)) continue;
-      const double d = std::hypot(n.map_pose.x_m - from_pose.x_m, n.map_pose.y_m - from_pose.y_m);
-      if (d < best) best = d, pick = &n;
-    }
-    if (pick != nullptr) break;
-  }
+    by_distance.emplace_back(
+        std::hypot(n.map_pose.x_m - from_pose.x_m, n.map_pose.y_m - from_pose.y_m), &n);
+  std::stable_sort(by_distance.begin(), by_distance.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   sm::Route r;
   r.request_id = request_id;
-  if (pick == nullptr) return r;
-  r = PlanRoute(request_id, pick->id, to, nodes, edges);
-  if (!r.found) return r;
+  const NodeView* pick = nullptr;
+  for (const auto& [d, n] : by_distance) {
+    r = PlanRoute(request_id, n->id, to, nodes, edges);
+    if (r.found) {
+      pick = n;
+      break;
+    }
+  }
+  if (pick == nullptr) {
+    r = sm::Route{};
+    r.request_id = request_id;
+    return r;
+  }
   if (r.num_legs + 1 > sm::kMaxRouteLegs) {
     r = sm::Route{};
     r.request_id = request_id;

@@ -18,11 +18,14 @@ namespace omninav::services {
 sm::Route PlanRoute(uint32_t request_id, uint32_t from, uint32_t to,
                     std::span<const NodeView> nodes, std::span<const EdgeView> edges);
 
-// The lost robot's route (Effect::kPlanRoute with node kNoNode): to `to` from the node chosen
-// near the map pose guess `from_pose`, with a first leg to that node (start_node), which the
-// robot drives on odometry and homes at. The chosen node is the nearest of the well-seen ones,
-// those with at least half the map's median feature count: a lost robot is usually lost because
-// it stands near a bare place, and homing onto that place's node fails again.
+// The lost robot's route (Effect::kPlanRoute with node kNoNode): to `to` from the node nearest
+// the map pose guess `from_pose`, with a first leg to that node (start_node), then along the
+// graph's edges. The robot drives the route on odometry; a node whose homing fails on it is
+// passed on odometry (sm::Params, the recovery route), so a bare node near the robot costs a
+// few seconds. Why not straight to the nearest well-seen node, as before session 14: in the
+// apartment at night the lost robot stood on the bare bedroom node 15 and was sent to node 6,
+// 2.6 m away beyond the bedroom wall, in a straight line; contour following round the wall
+// never found the door, and three targets were lost. The edges go through the doors.
 sm::Route PlanRouteFromPose(uint32_t request_id, const sm::Pose2& from_pose, uint32_t to,
                             std::span<const NodeView> nodes, std::span<const EdgeView> edges);
 

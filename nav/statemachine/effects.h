@@ -49,6 +49,8 @@ enum class Event : uint8_t {
   kLocalizationDisputed,
   // nothing recognised here: driving on odometry to a node near the pose guess to home there
   kLostRecovery,
+  // node: a stop taken as reached on a weak view and odometry (Params::homing_weak_view_*)
+  kWeakViewArrival,
   kEffectsOverflow,
 };
 

@@ -88,6 +88,8 @@ Status Params::Validate() const {
                "homing_min_speed_mps");
   OMNI_REQUIRE(homing_min_matches >= 0, "homing_min_matches");
   OMNI_REQUIRE(homing_done_min_matches >= 0, "homing_done_min_matches");
+  OMNI_REQUIRE(homing_weak_view_min_matches >= 0, "homing_weak_view_min_matches");
+  OMNI_REQUIRE(homing_weak_view_odometry_m >= 0, "homing_weak_view_odometry_m");
   OMNI_REQUIRE(homing_done_reference_fraction >= 0 && homing_done_reference_fraction <= 1,
                "homing_done_reference_fraction");
   OMNI_REQUIRE(Positive(homing_fail_timeout_s), "homing_fail_timeout_s");

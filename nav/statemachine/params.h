@@ -129,6 +129,19 @@ struct Params {
   // own place and must be certifiable on them.
   int homing_done_min_matches = 20;
   double homing_done_reference_fraction = 0.8;
+  // Arrival at a stop on a weak view, confirmed by odometry. Where the stop's view has stayed
+  // below homing_min_matches for homing_fail_timeout_s (the moment homing would fail), the stop
+  // is taken as reached if all of these hold: the view kept at least
+  // homing_weak_view_min_matches; the mean error of its last frames is within
+  // homing_done_exit_error; trusted odometry puts the robot within homing_weak_view_odometry_m
+  // of the node. Then it aligns on the odometry heading. The map pose is not pinned (the view
+  // did not measure it), so odometry's trust keeps running down. A log event says so.
+  // Why: the apartment's bare bedroom node 15 gives 32 matches at its place by day, but 8-10 at
+  // night with the robot within a centimetre of it. Homing failed, nothing was recognised
+  // there, and lost recovery cost that target and the next two (seed 1, targets 28-30).
+  // 0: off, homing fails there.
+  int homing_weak_view_min_matches = 0;
+  double homing_weak_view_odometry_m = 0.15;
   double homing_fail_timeout_s = 5.0;  // lost this long (or camera stale this long): failure
   double homing_timeout_s = 60.0;      // not converged by then: failure
   // Held by the grid this long in all (something where the home vector points): failure.
@@ -151,8 +164,9 @@ struct Params {
   int relocalize_max_attempts = 3;        // homing/localization failures per goal before giving up
   double relocalize_retry_delay_s = 1.5;  // a failed localization is asked again on a new view
   // Localization failed every attempt, on a mission, with a map pose guess from odometry: drive
-  // on that guess to a well-seen node near it (the planner picks it) and home there; this
-  // many times per goal before giving up (see RunLocalizing). 0: give up at once.
+  // on that guess to the node nearest it and on along the graph's edges (the planner's route
+  // from a pose), passing on odometry the nodes whose homing fails; this many times per goal
+  // before giving up (see RunLocalizing). 0: give up at once.
   int lost_recovery_max_attempts = 2;
   // Odometry is trusted this far (travelled since homing or localization last pinned the map
   // pose): a pass-through node whose homing fails is passed on odometry and the next one homes;

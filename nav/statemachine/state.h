@@ -101,10 +101,12 @@ struct State {
   float recent_errors[kMaxHomingAverageFrames] = {};
   int recent_error_count = 0;
   Timestamp last_homing_frame{0};
-  bool final_align = false;  // POSE_STABILIZATION's final heading alignment
-  double lost_s = 0;         // homing: too few matches or camera stale, accumulated
-  double held_s = 0;         // homing: held by the grid, accumulated
-  int avoid_side = 0;        // OBSTACLE_AVOIDANCE: +1 obstacle kept on the left, -1 right
+  bool final_align = false;   // POSE_STABILIZATION's final heading alignment
+  bool weak_arrival = false;  // ... after arrival on a weak view (Params::homing_weak_view_*)
+  int weak_frames = 0;  // homing: frames in a row below homing_min_matches, above the weak floor
+  double lost_s = 0;    // homing: too few matches or camera stale, accumulated
+  double held_s = 0;    // homing: held by the grid, accumulated
+  int avoid_side = 0;   // OBSTACLE_AVOIDANCE: +1 obstacle kept on the left, -1 right
   double avoid_elapsed_s = 0;
   int last_avoid_side = 0;
   Timestamp last_avoid_end{0};

@@ -17,6 +17,19 @@ using obstacle::Inverse;
 using obstacle::Twist;
 using obstacle::WrapAngle;
 
+// The homing frames' errors (State::recent_errors, a ring): the newest one is pushed, and the
+// mean of the newest n (n <= the frames pushed) read.
+void PushHomingError(State& s, float error) {
+  s.recent_errors[s.recent_error_count % kMaxHomingAverageFrames] = error;
+  ++s.recent_error_count;
+}
+double MeanOfNewestErrors(const State& s, int n) {
+  double sum = 0;
+  for (int i = 1; i <= n; ++i)
+    sum += double{s.recent_errors[(s.recent_error_count - i) % kMaxHomingAverageFrames]};
+  return sum / n;
+}
+
 // The target of the current leg (or of the start-node stabilization when leg_index == -1).
 struct Target {
   uint32_t node = kNoNode;
@@ -145,6 +158,8 @@ class Stepper {
     s().converged_frames = 0;
     s().recent_error_count = 0;
     s().final_align = false;
+    s().weak_arrival = false;
+    s().weak_frames = 0;
     s().lost_s = 0;
     s().held_s = 0;
     s().avoid_elapsed_s = 0;
@@ -207,7 +222,8 @@ class Stepper {
   void StartPlanning(bool from_pose = false);
   void StartPlanningFromPose();
   // Lost recovery: on a mission, with odometry's guess of the pose and recoveries left for this
-  // goal, drive on that guess to a well-seen node near it (StartPlanningFromPose). False, and
+  // goal, drive on that guess into the graph at the nearest node and along its edges
+  // (StartPlanningFromPose). False, and
   // nothing done, otherwise.
   bool TryLostRecovery(Reason why);
   // The positive matches a view of the node needs to certify arrival (Params).
@@ -221,7 +237,11 @@ class Stepper {
   // `approach_stalled`: general positioning / contour following made no progress (a corner, a
   // blocked doorway), as opposed to homing not seeing its node.
   void HomingFailed(const Target& t, bool approach_stalled = false);
-  void LegDone(const Target& t);
+  // The target is reached: the next leg, or the goal. `pin`: the map pose is put on the node
+  // (not after an arrival on a weak view, which did not measure it).
+  void LegDone(const Target& t, bool pin = true);
+  // Whether a stop whose view stayed weak is reached on odometry (Params::homing_weak_view_*).
+  bool WeakViewArrival(const Target& t) const;
 
   Twist RunMode();
   Twist RunLocalizing();
@@ -592,7 +612,7 @@ void Stepper::HomingFailed(const Target& t, bool approach_stalled) {
     // Homing and localization both failed here every time: at night in the apartment the robot
     // stood 3 m from its goal, its odometry pose right, and retried the same view until the
     // goal was given up (homing onto the fallback node saw 7-11 matches, localization stayed
-    // ambiguous). Moving on the odometry guess to a node that is well seen gives a new view.
+    // ambiguous). Moving on the odometry guess along the graph to other nodes gives new views.
     if (TryLostRecovery(Reason::kHomingFailed)) return;
     EnterMode(Mode::kReady, Reason::kRelocalizeExhausted);
     return;
@@ -616,7 +636,22 @@ void Stepper::HomingFailed(const Target& t, bool approach_stalled) {
   }
 }
 
-void Stepper::LegDone(const Target& t) {
+bool Stepper::WeakViewArrival(const Target& t) const {
+  // Only a stop (a pass-through node's failure is passed on odometry anyway), never while
+  // confirming a localization (the map pose is not the robot's there), and not onto a node a
+  // localization just pinned the robot to from wherever it stood.
+  const State& st = out_.state;
+  if (p_.homing_weak_view_min_matches <= 0 || t.pass_through || st.confirm_node != kNoNode ||
+      t.node == st.localized_node || !OdometryTrusted())
+    return false;
+  const int frames = p_.homing_done_average_frames;
+  if (st.weak_frames < frames) return false;
+  if (MeanOfNewestErrors(st, frames) > p_.homing_done_exit_error) return false;
+  const Pose2 m = Map();
+  return std::hypot(t.pose.x_m - m.x_m, t.pose.y_m - m.y_m) <= p_.homing_weak_view_odometry_m;
+}
+
+void Stepper::LegDone(const Target& t, bool pin) {
   if (s().confirm_node != kNoNode) {
     // Homing converged on the ambiguous candidate. That is no proof of the place: localize
     // again here, and only an answer passing the ratio test sets the node and map pose.
@@ -636,7 +671,7 @@ void Stepper::LegDone(const Target& t) {
   } else if (t.has_heading && s().final_align) {
     theta = t.pose.theta_rad;
   }
-  Pin(t.pose.x_m, t.pose.y_m, theta);
+  if (pin) Pin(t.pose.x_m, t.pose.y_m, theta);
   s().current_node = t.node;
   Log(Event::kLegDone, Reason::kNone, t.node);
   ++s().leg_index;
@@ -764,7 +799,8 @@ Twist Stepper::RunLocalizing() {
         // Nothing here is recognised, and giving up leaves the robot in that place for every
         // later goal (the apartment's bare bedroom took the last 75 targets of a 100-target
         // roam). Odometry since the last pin is still the best guess of the pose: drive on it
-        // to a well-seen node near that guess and home there (Effect::kPlanRoute from a pose).
+        // into the graph at the node nearest that guess and along its edges, homing where the
+        // view allows (Effect::kPlanRoute from a pose).
       } else {
         EnterMode(Mode::kReady, Reason::kLocalizationFailed);
       }
@@ -1041,20 +1077,51 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
     HomingFailed(t);
     return {};
   }
-  if (!fresh || v.positive_matches < p_.homing_min_matches) {
+  const bool weak = !fresh || v.positive_matches < p_.homing_min_matches;
+  if (weak && !s().weak_arrival) {
     s().hold = fresh ? Reason::kTooFewMatches : Reason::kCameraStale;
     s().lost_s += dt_;
-    if (s().lost_s > p_.homing_fail_timeout_s) HomingFailed(t);
+    if (fresh && v.stamp != s().last_homing_frame) {
+      s().last_homing_frame = v.stamp;
+      if (p_.homing_weak_view_min_matches > 0 &&
+          v.positive_matches >= p_.homing_weak_view_min_matches) {
+        PushHomingError(s(), v.homing_error);
+        ++s().weak_frames;
+      } else {
+        s().weak_frames = 0;
+      }
+    }
+    if (s().lost_s > p_.homing_fail_timeout_s) {
+      if (!WeakViewArrival(t)) {
+        HomingFailed(t);
+        return {};
+      }
+      Log(Event::kWeakViewArrival, Reason::kNone, t.node);
+      s().weak_arrival = true;
+      if (!t.has_heading) {
+        LegDone(t, /*pin=*/false);
+        return {};
+      }
+      s().final_align = true;
+      s().hold_cycles = 0;
+    }
     return {};
   }
-  s().lost_s = 0;
+  if (!weak) {
+    s().lost_s = 0;
+    // The weak view's frames were kept for WeakViewArrival; settling averages the good ones.
+    if (s().weak_frames > 0) s().recent_error_count = 0;
+    s().weak_frames = 0;
+  }
 
   if (s().final_align) {
     // The view's rotation is the measure, unless it disagrees with the map heading by more than
-    // a pin may correct (see LegDone): then the map heading is the likelier one.
-    const double err = WrapAngle(t.pose.theta_rad - ViewHeading(t).value_or(Map().theta_rad));
+    // a pin may correct (see LegDone): then the map heading is the likelier one. After an
+    // arrival on a weak view, odometry's heading is.
+    const std::optional<double> seen = s().weak_arrival ? std::nullopt : ViewHeading(t);
+    const double err = WrapAngle(t.pose.theta_rad - seen.value_or(Map().theta_rad));
     if (std::fabs(err) <= p_.final_heading_tolerance_rad) {
-      if (++s().hold_cycles >= p_.final_align_hold_cycles) LegDone(t);
+      if (++s().hold_cycles >= p_.final_align_hold_cycles) LegDone(t, !s().weak_arrival);
       return {};
     }
     s().hold_cycles = 0;
@@ -1069,18 +1136,9 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   const double exit = t.pass_through ? p_.waypoint_done_exit_error : p_.homing_done_exit_error;
   const bool new_frame = v.stamp != s().last_homing_frame;
   s().last_homing_frame = v.stamp;
-  if (new_frame) {
-    s().recent_errors[s().recent_error_count % kMaxHomingAverageFrames] = v.homing_error;
-    ++s().recent_error_count;
-  }
+  if (new_frame) PushHomingError(s(), v.homing_error);
   const int averaged = std::min(s().recent_error_count, p_.homing_done_average_frames);
-  double err = v.homing_error;
-  if (averaged > 0) {
-    double sum = 0;
-    for (int i = 1; i <= averaged; ++i)
-      sum += double{s().recent_errors[(s().recent_error_count - i) % kMaxHomingAverageFrames]};
-    err = sum / averaged;
-  }
+  const double err = averaged > 0 ? MeanOfNewestErrors(s(), averaged) : double{v.homing_error};
   const bool enough_frames = s().recent_error_count >= p_.homing_done_average_frames;
   // A weak view steers but does not certify arrival at a stop (Params::homing_done_min_matches).
   // A node the route passes only re-anchors odometry: its homing is not held up by this.

@@ -82,6 +82,8 @@ obstacle_wait_s = 0
 obstacle_leash_m = 1.2
 homing_average_frames = 5
 homing_min_speed_mps = 0.03
+homing_weak_view_min_matches = 6
+homing_weak_view_odometry_m = 0.2
 )",
                        "t.toml", "/tmp");
   ASSERT_TRUE(c.ok()) << c.status().message();
@@ -94,6 +96,8 @@ homing_min_speed_mps = 0.03
   EXPECT_DOUBLE_EQ(c->nav.obstacle_leash_m, 1.2);
   EXPECT_EQ(c->nav.homing_average_frames, 5);
   EXPECT_DOUBLE_EQ(c->nav.homing_min_speed_mps, 0.03);
+  EXPECT_EQ(c->nav.homing_weak_view_min_matches, 6);
+  EXPECT_DOUBLE_EQ(c->nav.homing_weak_view_odometry_m, 0.2);
 }
 
 struct BadCase {
@@ -136,6 +140,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[nav]\nhoming_average_frames = 0\n", "[nav] homing_average_frames = 0"},
         BadCase{"[nav]\nhoming_average_frames = 9\n", "[nav] homing_average_frames = 9"},
         BadCase{"[nav]\nhoming_min_speed_mps = 0.3\n", "homing_min_speed_mps must be <="},
+        BadCase{"[nav]\nhoming_weak_view_min_matches = 12\n",
+                "homing_weak_view_min_matches must be < homing_min_matches"},
+        BadCase{"[nav]\nhoming_weak_view_odometry_m = -1\n",
+                "[nav] homing_weak_view_odometry_m = -1"},
         BadCase{"[camera.omni]\ninner_radius_px = 300\n", "[camera.omni]"},
         BadCase{"[camera.omni]\npoly = [1, 2]\n", "[camera.omni] poly: expected an array of 3"},
         BadCase{"[camera.omni]\nimage_width_px = 800\n", "must match [camera] width_px"},

@@ -47,13 +47,17 @@ FeatureSet WithFeatures(size_t n) {
   return f;
 }
 
-// A lost robot near bare node 2 is sent first to node 3, the nearest well-seen node (node 2 has
-// less than half the median feature count), then on to the goal.
-TEST(ServicesRoutePlanner, FromAPoseGoesFirstToTheNearestWellSeenNode) {
+// A lost robot near bare node 2 (a bedroom: node 3, well seen, lies 1.6 m away beyond a wall)
+// is sent to node 2 first and from there along the edges, through the door node 5, not in a
+// straight line to node 3; bare or not, the nearest node is where the graph is entered.
+TEST(ServicesRoutePlanner, FromAPoseEntersTheGraphAtTheNearestNode) {
   const FeatureSet rich = WithFeatures(600), bare = WithFeatures(100);
-  const std::vector<NodeView> nodes = {
-      {1, {0, 0, 0}, &rich}, {2, {2, 0, 0}, &bare}, {3, {2, 2, 0}, &rich}, {4, {4, 2, 0.5}, &rich}};
-  const std::vector<EdgeView> edges = {{1, 2}, {2, 3}, {3, 4}};
+  const std::vector<NodeView> nodes = {{1, {0, 0, 0}, &rich},
+                                       {2, {2, 0, 0}, &bare},
+                                       {3, {2, 2, 0}, &rich},
+                                       {4, {4, 2, 0.5}, &rich},
+                                       {5, {3.5, 0.5, 0}, &rich}};
+  const std::vector<EdgeView> edges = {{1, 2}, {2, 5}, {5, 3}, {3, 4}};
   sm::Effect e;
   e.kind = sm::EffectKind::kPlanRoute;
   e.request_id = 7;
@@ -63,32 +67,47 @@ TEST(ServicesRoutePlanner, FromAPoseGoesFirstToTheNearestWellSeenNode) {
   const sm::Route r = AnswerPlanRequest(e, nodes, edges);
   ASSERT_TRUE(r.found);
   EXPECT_EQ(r.request_id, 7u);
-  EXPECT_EQ(r.start_node, 3u);
-  ASSERT_EQ(r.num_legs, 2);
-  EXPECT_EQ(r.legs[0].to_node, 3u);  // driven to on odometry, homed at
-  EXPECT_DOUBLE_EQ(r.legs[0].target.y_m, 2.0);
+  EXPECT_EQ(r.start_node, 2u);
+  ASSERT_EQ(r.num_legs, 4);
+  EXPECT_EQ(r.legs[0].to_node, 2u);  // driven to on odometry, homed at (or passed)
+  EXPECT_DOUBLE_EQ(r.legs[0].target.x_m, 2.0);
   EXPECT_FALSE(r.legs[0].has_target_heading);
-  EXPECT_EQ(r.legs[1].to_node, 4u);
-  EXPECT_TRUE(r.legs[1].has_target_heading);
+  EXPECT_EQ(r.legs[1].to_node, 5u);
+  EXPECT_EQ(r.legs[2].to_node, 3u);
+  EXPECT_EQ(r.legs[3].to_node, 4u);
+  EXPECT_TRUE(r.legs[3].has_target_heading);
 
-  // The chosen node is the goal: one leg, with the goal's heading.
-  e.other_node = 3;
+  // The nearest node is the goal: one leg, with the goal's heading.
+  e.other_node = 2;
   const sm::Route to_it = AnswerPlanRequest(e, nodes, edges);
   ASSERT_TRUE(to_it.found);
   ASSERT_EQ(to_it.num_legs, 1);
+  EXPECT_EQ(to_it.legs[0].to_node, 2u);
   EXPECT_TRUE(to_it.legs[0].has_target_heading);
 
-  // Without features (planning-only views) the nearest node is taken; a node effect plans as
-  // PlanRoute does.
+  // Views without features (planning only) plan the same; a node effect plans as PlanRoute
+  // does; no nodes, no route.
   const std::vector<NodeView> plain = {{1, {0, 0, 0}}, {2, {2, 0, 0}}, {3, {2, 2, 0}}};
+  const std::vector<EdgeView> line = {{1, 2}, {2, 3}};
   e.other_node = 1;
-  const sm::Route near = AnswerPlanRequest(e, plain, edges);
+  const sm::Route near = AnswerPlanRequest(e, plain, line);
   ASSERT_TRUE(near.found);
   EXPECT_EQ(near.legs[0].to_node, 2u);
+  EXPECT_EQ(near.legs[1].to_node, 1u);
   e.node = 3;
-  EXPECT_EQ(AnswerPlanRequest(e, plain, edges).start_node, 3u);
+  EXPECT_EQ(AnswerPlanRequest(e, plain, line).start_node, 3u);
   e.node = sm::kNoNode;
-  EXPECT_FALSE(AnswerPlanRequest(e, {}, edges).found);
+  EXPECT_FALSE(AnswerPlanRequest(e, {}, line).found);
+  // The nearest node is not connected to the goal: the nearest one that is.
+  const std::vector<EdgeView> cut = {{1, 2}, {3, 4}};
+  e.other_node = 4;
+  const sm::Route around = AnswerPlanRequest(e, nodes, cut);
+  ASSERT_TRUE(around.found);
+  EXPECT_EQ(around.start_node, 3u);
+  ASSERT_EQ(around.num_legs, 2);
+  EXPECT_EQ(around.legs[0].to_node, 3u);
+  e.other_node = 42;
+  EXPECT_FALSE(AnswerPlanRequest(e, nodes, edges).found);
 }
 
 }  // namespace

@@ -791,6 +791,82 @@ TEST(PhasesTest, ABareNodeIsCertifiedOnWhatItsOwnPlaceGave) {
   EXPECT_TRUE(h.s.final_align);
 }
 
+// The bare bedroom at night: the stop's view has stayed below the homing floor (9 matches)
+// with the robot on the node. Homing would fail there; with the view's error small and trusted
+// odometry on the node, the stop is reached instead, aligned on the odometry heading, and the
+// map pose is not put on the node (the view did not measure it).
+TEST(PhasesTest, AStopSeenWeaklyIsReachedWhereOdometryAgrees) {
+  Harness h;
+  h.p.homing_min_matches = 12;
+  h.p.homing_weak_view_min_matches = 6;
+  h.p.homing_done_average_frames = 3;
+  h.ToPoseStabilization();
+  h.in.odom.pose = Pose2{1.93, 0.04, -0.2};  // 8 cm from node 2 by odometry, turned away
+  h.SeeNode(2, 9, 0.024);
+  const int fail_steps = static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt);
+  h.Steps(fail_steps - 5);
+  EXPECT_EQ(h.s.hold, Reason::kTooFewMatches);  // a weak view does not steer
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_EQ(h.LastEvent(Event::kWeakViewArrival), nullptr);
+  h.Steps(10);
+  ASSERT_NE(h.LastEvent(Event::kWeakViewArrival), nullptr);
+  EXPECT_EQ(h.LastEvent(Event::kWeakViewArrival)->node, 2u);
+  EXPECT_EQ(h.LastEvent(Event::kHomingFailed), nullptr);
+  ASSERT_TRUE(h.s.final_align);
+  h.Step();
+  EXPECT_GT(h.out.wheels.w_radps, 0);  // toward the node's heading 0, on odometry
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  h.in.odom.pose.theta_rad = 0.0;
+  h.Steps(h.p.final_align_hold_cycles + 1);
+  EXPECT_EQ(h.s.mode, Mode::kReady);
+  EXPECT_EQ(h.s.reason, Reason::kGoalReached);
+  EXPECT_EQ(h.s.current_node, 2u);
+  const Pose2 m = MapPose(h.s, h.in.odom.pose);
+  EXPECT_NEAR(m.x_m, 1.93, 1e-9);  // kept from odometry, not pinned to (2, 0)
+  EXPECT_NEAR(m.y_m, 0.04, 1e-9);
+}
+
+// Each condition of the weak-view arrival, broken alone, leaves it a homing failure.
+TEST(PhasesTest, AWeakViewIsNoArrivalWithoutEveryCondition) {
+  struct Case {
+    const char* what;
+    int weak_floor;
+    int matches;
+    double error;
+    Pose2 odom;
+  };
+  const Case cases[] = {
+      {"off", 0, 9, 0.024, {1.93, 0.04, 0}},
+      {"below the weak floor", 6, 5, 0.024, {1.93, 0.04, 0}},
+      {"error above the exit threshold", 6, 9, 0.2, {1.93, 0.04, 0}},
+      {"odometry 0.3 m off the node", 6, 9, 0.024, {1.7, 0.0, 0}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    Harness h;
+    h.p.homing_min_matches = 12;
+    h.p.homing_weak_view_min_matches = c.weak_floor;
+    h.ToPoseStabilization();
+    h.in.odom.pose = c.odom;
+    h.SeeNode(2, c.matches, c.error);
+    h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+    EXPECT_EQ(h.LastEvent(Event::kWeakViewArrival), nullptr);
+    EXPECT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
+    EXPECT_EQ(h.s.mode, Mode::kLocalizing);
+  }
+  // Untrusted odometry (0: never trusted).
+  Harness h;
+  h.p.homing_min_matches = 12;
+  h.p.homing_weak_view_min_matches = 6;
+  h.p.odometry_trust_distance_m = 0;
+  h.ToPoseStabilization();
+  h.in.odom.pose = Pose2{1.93, 0.04, 0};
+  h.SeeNode(2, 9, 0.024);
+  h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+  EXPECT_EQ(h.LastEvent(Event::kWeakViewArrival), nullptr);
+  EXPECT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
+}
+
 TEST(PhasesTest, ShortCameraDropoutIsSurvived) {
   Harness h;
   h.ToPoseStabilization();
