@@ -223,8 +223,7 @@ class Stepper {
   void StartPlanningFromPose();
   // Lost recovery: on a mission, with odometry's guess of the pose and recoveries left for this
   // goal, drive on that guess into the graph at the nearest node and along its edges
-  // (StartPlanningFromPose). False, and
-  // nothing done, otherwise.
+  // (StartPlanningFromPose). False, and nothing done, otherwise.
   bool TryLostRecovery(Reason why);
   // The positive matches a view of the node needs to certify arrival (Params).
   int DoneMinMatches(const VisualInput& v) const;
