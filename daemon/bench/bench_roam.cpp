@@ -1,5 +1,6 @@
 // `omninav-bench roam --world FILE [--targets N] [--people N] [--lighting day|night|cycle]
-//  [--seed S] [--nodes N] [--light-period S] [--json FILE] [--out DIR] [--db FILE] [--quiet]`
+//  [--seed S] [--nodes N] [--light-period S] [--stereo-fps F] [--json FILE] [--out DIR]
+//  [--db FILE] [--quiet] [--verbose] [--trace-homing] [--trace-motion FROM,TO]`
 //
 // Teach-and-roam, headless and deterministic: teaches the world's route (one node per route
 // point, revisits within 0.3 m deduplicated, each node validated with the Eq. 3 score), then
@@ -40,7 +41,7 @@ double Percentile(std::vector<double> v, double q) {
 int RunRoam(const std::vector<std::string>& argv) {
   auto args = Args::Parse(argv,
                           {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out",
-                           "db", "light-period"},
+                           "db", "light-period", "stereo-fps", "trace-motion"},
                           {"quiet", "verbose", "trace-homing"});
   if (!args.ok()) {
     std::fprintf(stderr, "roam: %s\n", args.status().message().c_str());
@@ -50,6 +51,7 @@ int RunRoam(const std::vector<std::string>& argv) {
     std::fprintf(stderr,
                  "usage: omninav-bench roam --world FILE [--targets N] [--people N] "
                  "[--lighting day|night|cycle] [--seed S] [--nodes N] [--light-period S] "
+                 "[--stereo-fps F] [--trace-motion FROM,TO] "
                  "[--json FILE] [--out DIR] "
                  "[--db FILE] [--quiet] [--verbose] [--trace-homing]\n");
     return 2;
@@ -94,6 +96,17 @@ int RunRoam(const std::vector<std::string>& argv) {
   roam::RobotOptions ro;
   ro.people = static_cast<int>(*people);
   ro.seed = mo.seed;
+  if (args->has("stereo-fps")) {  // stereo frames a second (the robot's config: 10)
+    const std::string text = args->str("stereo-fps");
+    char* end = nullptr;
+    const double fps = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || *end != '\0' || !(fps >= 1 && fps <= 60)) {
+      std::fprintf(stderr, "roam: --stereo-fps takes frames a second in [1, 60], not \"%s\"\n",
+                   text.c_str());
+      return 2;
+    }
+    ro.stereo_period_s = 1.0 / fps;
+  }
   const std::string world_path = args->str("world");
   auto robot = roam::RoamRobot::Create(world_path, ro);
   if (!robot.ok()) {
@@ -109,6 +122,19 @@ int RunRoam(const std::vector<std::string>& argv) {
   roam::RoamMission& m = **mission;
   m.verbose = args->has("verbose");
   m.trace_homing = args->has("trace-homing");
+  if (args->has("trace-motion")) {  // FROM,TO simulated seconds: one line a control cycle
+    const std::string text = args->str("trace-motion");
+    double from = 0, to = 0;
+    char tail = 0;
+    if (std::sscanf(text.c_str(), "%lf,%lf%c", &from, &to, &tail) != 2 || !(to > from) ||
+        !std::isfinite(from) || !std::isfinite(to)) {
+      std::fprintf(stderr, "roam: --trace-motion takes FROM,TO simulated seconds, not \"%s\"\n",
+                   text.c_str());
+      return 2;
+    }
+    m.trace_motion_from_s = from;
+    m.trace_motion_to_s = to;
+  }
   m.log = [quiet](const std::string& line) {
     if (!quiet) std::printf("%s\n", line.c_str());
     std::fflush(stdout);

@@ -15,6 +15,7 @@
 #include "daemon/services/node_storage.h"
 #include "daemon/services/observation.h"
 #include "daemon/services/route_planner.h"
+#include "nav/obstacle/path_queries.h"
 
 namespace omninav::roam {
 namespace {
@@ -386,6 +387,7 @@ void RoamMission::Cycle() {
   if (in_.localization.request_id != 0 && state_.pending_localize_request == 0)
     in_.localization = sm::LocalizationInput{};
   RecordPhase();
+  if (trace_motion_to_s > trace_motion_from_s) TraceMotion();
   robot_->Command(out_.wheels.v_mps, out_.wheels.w_radps);
   step_timer.reset();
   {
@@ -414,6 +416,36 @@ void RoamMission::Cycle() {
     const auto p = robot_->true_pose();
     traj_.push_back({robot_->sim_seconds(), p.x_m, p.y_m, current_target_});
   }
+}
+
+void RoamMission::TraceMotion() {
+  const double t = robot_->sim_seconds();
+  if (!log || t < trace_motion_from_s || t > trace_motion_to_s) return;
+  const sim::Pose2D tp = robot_->true_pose();
+  std::string people;
+  for (const sim::PersonState& q : robot_->people()) {
+    const double dx = q.position.x - tp.x_m, dy = q.position.y - tp.y_m;
+    const double d = std::hypot(dx, dy);
+    if (d > 1.5) continue;
+    char b[96];
+    std::snprintf(b, sizeof b, "  person %d at %.2f m %.0f deg", q.id, d,
+                  std::remainder(std::atan2(dy, dx) - tp.heading_rad, 2 * M_PI) * 180 / M_PI);
+    people += b;
+  }
+  const double half = params_.corridor_half_width_m();
+  char line[512];
+  std::snprintf(
+      line, sizeof line,
+      "      motion %.2f s  %s  v %.3f w %.2f  hold %s  true (%.2f, %.2f, %.0f deg)  free along "
+      "the arc %.2f m  nearest ahead %.2f m%s",
+      t, PhaseLabel(state_).c_str(), out_.wheels.v_mps, out_.wheels.w_radps,
+      sm::ReasonName(state_.hold), tp.x_m, tp.y_m, tp.heading_rad * 180 / M_PI,
+      obstacle::DistanceAlongArc(in_.obstacles, in_.odom.pose, out_.wheels.v_mps,
+                                 out_.wheels.w_radps, half, params_.obstacle_lookahead_m),
+      obstacle::NearestInSector(in_.obstacles, in_.odom.pose, -1.0, 1.0,
+                                params_.obstacle_lookahead_m),
+      people.c_str());
+  log(line);
 }
 
 void RoamMission::RunFor(double seconds) {

@@ -109,6 +109,11 @@ class RoamMission {
   // positive matches, the settle latch, refinement time and final alignment. What found that
   // one low frame latched a settle 6.9 cm short (session 13).
   bool trace_homing = false;
+  // ... and every control cycle between these simulated times: command, hold reason, true pose,
+  // the grid's free distance along the commanded arc and its nearest cell within +-1 rad, and
+  // the people within 1.5 m (bearing in the robot frame). What showed why contacts happened
+  // (session 15: a walker unseen beside the head's view; a door jamb forgotten by the grid).
+  double trace_motion_from_s = 0, trace_motion_to_s = 0;
   // Wall and process CPU time spent per part (profiling the lockstep loop): vision, stereo, CAN
   // ticks, step. On the shared machine the CPU split is the meaningful one.
   double wall_vision_s = 0, wall_stereo_s = 0, wall_can_s = 0, wall_step_s = 0;
@@ -136,6 +141,7 @@ class RoamMission {
   void StoreNode(const sm::Effect& e);
   sm::LocalizationInput Localize(uint32_t request_id);
   void Vision();
+  void TraceMotion();  // one line a cycle inside the trace window (trace_motion_*)
   void UpdateLight();
   void Teleop(double v, double w);
   bool DriveTo(double x, double y, double tol_m, double timeout_s);

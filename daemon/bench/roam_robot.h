@@ -43,7 +43,7 @@ struct RobotOptions {
   uint64_t seed = 1;            // people, sensor noise, wheel slip
   double slip_fraction = 0.01;  // ground travel 1% short of the wheel rotation (odometry error)
   double camera_period_s = 0.2;
-  double stereo_period_s = 0.25;
+  double stereo_period_s = 0.25;  // 4 fps, as etc/omninav-sim.toml (the robot: 10; --stereo-fps)
   double robot_radius_m = 0.25;
 };
 
