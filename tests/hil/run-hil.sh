@@ -38,7 +38,21 @@ t1=$(date +%s)
 echo "hil: kernel $kname ready in $((t1 - t0)) s; booting the VM (software emulation unless /dev/kvm works)"
 
 accel=tcg
-if [ -w /dev/kvm ] && [ -z "${OMNINAV_HIL_NO_KVM:-}" ]; then accel=kvm:tcg; fi
+if [ -w /dev/kvm ] && [ -z "${OMNINAV_HIL_NO_KVM:-}" ]; then
+  # /dev/kvm can be there and writable and still not run a guest (nested virtualisation the host
+  # does not support): on such a machine the VM hung after the BIOS for the whole 900 s and the
+  # test failed (2026-12-24). So probe first: a boot without the 9p shares, in which the guest's
+  # init prints its first line, cannot mount the host root and powers off (~2 s under KVM).
+  probe=$out/kvm-probe.log
+  timeout -k 5 30 qemu-system-x86_64 -machine accel=kvm -cpu max -m 1024 -smp 2 -nographic \
+    -no-reboot -nic none -kernel "$kdir/image/boot/vmlinuz-$kname" -initrd "$out/initrd.gz" \
+    -append "console=ttyS0 quiet panic=-1 loglevel=4" </dev/null >"$probe" 2>&1 || true
+  if grep -q "hil-guest: kernel" "$probe"; then
+    accel=kvm
+  else
+    echo "hil: /dev/kvm did not boot the guest within 30 s (see $probe); software emulation"
+  fi
+fi
 rm -f "$out/guest-exit-code"
 set +e
 timeout --foreground -k 10 "$timeout_s" qemu-system-x86_64 \
