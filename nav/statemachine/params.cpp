@@ -112,6 +112,11 @@ Status Params::Validate() const {
   OMNI_REQUIRE(NonNegative(pan_max_rad) && pan_max_rad <= M_PI, "pan_max_rad");
   OMNI_REQUIRE(std::isfinite(look_before_start_rad) && look_before_start_rad <= M_PI,
                "look_before_start_rad");
+  OMNI_REQUIRE(std::isfinite(near_sector_half_angle_rad) && near_sector_half_angle_rad <= M_PI_2,
+               "near_sector_half_angle_rad");
+  OMNI_REQUIRE(near_stop_range_m >= 0 && near_slow_range_m > near_stop_range_m &&
+                   near_slow_range_m <= obstacle_lookahead_m,
+               "near_stop_range_m / near_slow_range_m");
   OMNI_REQUIRE(NonNegative(look_start_speed_mps), "look_start_speed_mps");
   OMNI_REQUIRE(Positive(drive_max_duration_s), "drive_max_duration_s");
 #undef OMNI_REQUIRE

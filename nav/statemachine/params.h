@@ -217,6 +217,22 @@ struct Params {
   // (apartment roam, seed 5, t = 4447.9 s). <= 0: off.
   double look_before_start_rad = 0.17;
   double look_start_speed_mps = 0.03;
+  // Near field, as a collision monitor's slow-down zone: in GENERAL_POSITIONING the forward
+  // speed is also scaled by the nearest occupied cell within
+  // +-near_sector_half_angle_rad of the heading (range from the robot's centre): 0 at
+  // near_stop_range_m, full at near_slow_range_m. Why: the arc corridor's law only looks inside
+  // the corridor, so a person standing just beside it, 0.5 m away, let the robot creep on at
+  // 0.06-0.24 m/s, and a step sideways put them in front of it (five of the ten robot-caused
+  // contacts of session 14's roams, -33..30 deg). A jamb of a 0.8 m door passed in the middle is
+  // 0.57 m away at 40 deg: slowed, not stopped. Inside this sector anything nearer than
+  // near_stop_range_m is also inside the corridor, where the corridor's law stops the robot on a
+  // straight path anyway: the near field adds the slow band, and the stop on arcs curving away.
+  // Not in OBSTACLE_AVOIDANCE: contour following keeps the outline 0.5 m beside it and has its
+  // own front sector (ContourParams::front_stop_m); scaled twice it crept at 8 mm/s into a
+  // contour it headed into. <= 0 half angle: off.
+  double near_sector_half_angle_rad = 0.70;
+  double near_stop_range_m = 0.45;
+  double near_slow_range_m = 0.75;
 
   // Teleoperation.
   double drive_max_duration_s = 30.0;

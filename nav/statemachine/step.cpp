@@ -889,8 +889,16 @@ Twist Stepper::ConstrainByGrid(Twist t) {
     }
   }
   const double d = ClearDistance(t);
-  const double scale =
+  double scale =
       obstacle::SpeedScaleForClearance(d, p_.obstacle_stop_distance_m, p_.obstacle_slow_distance_m);
+  if (p_.near_sector_half_angle_rad > 0 && s().phase == Phase::kGeneralPositioning) {
+    // Near field (Params::near_sector_half_angle_rad): what stands just beside the corridor.
+    const double near =
+        obstacle::NearestInSector(g, in_.odom.pose, -p_.near_sector_half_angle_rad,
+                                  p_.near_sector_half_angle_rad, p_.near_slow_range_m);
+    scale = std::min(
+        scale, obstacle::SpeedScaleForClearance(near, p_.near_stop_range_m, p_.near_slow_range_m));
+  }
   if (scale <= 0) s().hold = Reason::kObstacleBlocked;
   t.v_mps *= scale;
   return t;

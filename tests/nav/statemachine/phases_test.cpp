@@ -173,6 +173,50 @@ TEST(PhasesTest, ObstacleAheadSlowsThenAvoids) {
   EXPECT_NE(h.s.avoid_side, 0);
 }
 
+// Someone standing just beside the corridor, 0.6 m away at 38 deg: the corridor is clear, but
+// the near field (Params::near_sector_half_angle_rad) slows the robot; closer than
+// near_stop_range_m it stops. With the near field off the robot drives on at full speed.
+TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
+  auto put_person = [](Harness& h, double range_m, double bearing_rad) {
+    auto& g = h.in.obstacles;
+    g.origin_x_m = -2.0f;
+    g.origin_y_m = -2.0f;
+    const int cx = static_cast<int>((range_m * std::cos(bearing_rad) - g.origin_x_m) / g.cell_m);
+    const int cy = static_cast<int>((range_m * std::sin(bearing_rad) - g.origin_y_m) / g.cell_m);
+    g.set(cx, cy, true);
+    g.set(cx + 1, cy, true);
+    g.set(cx, cy + 1, true);
+    g.occupied_count = 3;
+  };
+  Harness off;
+  off.p.near_sector_half_angle_rad = 0;
+  off.ToGeneralPositioning();
+  off.Steps(40);
+  put_person(off, 0.6, 0.66);
+  off.Steps(5);
+  const double free_v = off.out.wheels.v_mps;
+  ASSERT_GT(free_v, 0.2);
+
+  Harness h;
+  h.ToGeneralPositioning();
+  h.Steps(40);
+  EXPECT_NEAR(h.out.wheels.v_mps, free_v, 1e-9);  // nothing there: the same speed
+  put_person(h, 0.6, 0.66);
+  h.Steps(5);
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+  EXPECT_LT(h.out.wheels.v_mps, 0.7 * free_v);
+  h.ClearGrid();
+  put_person(h, 0.42, 0.66);  // closer than near_stop_range_m, still outside the corridor
+  h.Steps(5);
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_EQ(h.s.hold, Reason::kObstacleBlocked);
+  h.ClearGrid();
+  put_person(h, 0.6, 1.1);  // beside the robot, outside the sector: full speed again
+  h.Steps(40);
+  EXPECT_NEAR(h.out.wheels.v_mps, free_v, 0.02);
+}
+
 // Someone who crosses the edge while the robot waits: it drives on along the edge, no detour.
 // Back from going round something, it does not wait again before the next round.
 TEST(PhasesTest, WaitsForWhatBlocksTheEdgeToMoveOn) {
