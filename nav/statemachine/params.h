@@ -224,7 +224,7 @@ struct Params {
   // the corridor, so a person standing just beside it, 0.5 m away, let the robot creep on at
   // 0.06-0.24 m/s, and a step sideways put them in front of it (five of the ten robot-caused
   // contacts of session 14's roams, -33..30 deg). A jamb of a 0.8 m door passed in the middle is
-  // 0.57 m away at 40 deg: slowed, not stopped. Inside this sector anything nearer than
+  // 0.62 m away at 40 deg: slowed (to 57 %), not stopped. Inside this sector anything nearer than
   // near_stop_range_m is also inside the corridor, where the corridor's law stops the robot on a
   // straight path anyway: the near field adds the slow band, and the stop on arcs curving away.
   // Not in OBSTACLE_AVOIDANCE: contour following keeps the outline 0.5 m beside it and has its

@@ -207,7 +207,9 @@ TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
   EXPECT_GT(h.out.wheels.v_mps, 0);
   EXPECT_LT(h.out.wheels.v_mps, 0.7 * free_v);
   h.ClearGrid();
-  put_person(h, 0.42, 0.66);  // closer than near_stop_range_m, still outside the corridor
+  // Closer than near_stop_range_m: stopped. (Within +-40 deg that is inside the corridor too, so on
+  // this straight path the corridor's law would stop it as well; see Params.)
+  put_person(h, 0.42, 0.66);
   h.Steps(5);
   EXPECT_EQ(h.out.wheels.v_mps, 0);
   EXPECT_EQ(h.s.hold, Reason::kObstacleBlocked);
