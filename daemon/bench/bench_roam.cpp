@@ -78,14 +78,13 @@ int RunRoam(const std::vector<std::string>& argv) {
     return 2;
   }
   if (args->has("light-period")) {  // day <-> night every S simulated seconds (cycle)
-    const std::string text = args->str("light-period");
-    char* end = nullptr;
-    const double period = std::strtod(text.c_str(), &end);
-    if (end == text.c_str() || *end != '\0' || !(period > 0) || !std::isfinite(period)) {
-      std::fprintf(stderr, "roam: --light-period takes seconds > 0, not \"%s\"\n", text.c_str());
+    const auto period = args->num("light-period", 0);
+    if (!period.ok() || !(*period > 0) || !std::isfinite(*period)) {
+      std::fprintf(stderr, "roam: --light-period takes seconds > 0, not \"%s\"\n",
+                   args->str("light-period").c_str());
       return 2;
     }
-    mo.light_period_s = period;
+    mo.light_period_s = *period;
   }
   mo.targets = static_cast<int>(*targets);
   mo.seed = static_cast<uint64_t>(*seed);
@@ -97,15 +96,13 @@ int RunRoam(const std::vector<std::string>& argv) {
   ro.people = static_cast<int>(*people);
   ro.seed = mo.seed;
   if (args->has("stereo-fps")) {  // stereo frames a second (the robot's config: 10)
-    const std::string text = args->str("stereo-fps");
-    char* end = nullptr;
-    const double fps = std::strtod(text.c_str(), &end);
-    if (end == text.c_str() || *end != '\0' || !(fps >= 1 && fps <= 60)) {
+    const auto fps = args->num("stereo-fps", 0);
+    if (!fps.ok() || !(*fps >= 1 && *fps <= 60)) {
       std::fprintf(stderr, "roam: --stereo-fps takes frames a second in [1, 60], not \"%s\"\n",
-                   text.c_str());
+                   args->str("stereo-fps").c_str());
       return 2;
     }
-    ro.stereo_period_s = 1.0 / fps;
+    ro.stereo_period_s = 1.0 / *fps;
   }
   const std::string world_path = args->str("world");
   auto robot = roam::RoamRobot::Create(world_path, ro);
@@ -123,17 +120,15 @@ int RunRoam(const std::vector<std::string>& argv) {
   m.verbose = args->has("verbose");
   m.trace_homing = args->has("trace-homing");
   if (args->has("trace-motion")) {  // FROM,TO simulated seconds: one line a control cycle
-    const std::string text = args->str("trace-motion");
-    double from = 0, to = 0;
-    char tail = 0;
-    if (std::sscanf(text.c_str(), "%lf,%lf%c", &from, &to, &tail) != 2 || !(to > from) ||
-        !std::isfinite(from) || !std::isfinite(to)) {
+    const auto window = args->list("trace-motion", 2, {});
+    if (!window.ok() || !((*window)[1] > (*window)[0]) || !std::isfinite((*window)[0]) ||
+        !std::isfinite((*window)[1])) {
       std::fprintf(stderr, "roam: --trace-motion takes FROM,TO simulated seconds, not \"%s\"\n",
-                   text.c_str());
+                   args->str("trace-motion").c_str());
       return 2;
     }
-    m.trace_motion_from_s = from;
-    m.trace_motion_to_s = to;
+    m.trace_motion_from_s = (*window)[0];
+    m.trace_motion_to_s = (*window)[1];
   }
   m.log = [quiet](const std::string& line) {
     if (!quiet) std::printf("%s\n", line.c_str());
