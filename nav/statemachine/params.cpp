@@ -61,6 +61,7 @@ Status Params::Validate() const {
   OMNI_REQUIRE(NonNegative(avoid_wait_s), "avoid_wait_s");
   OMNI_REQUIRE(Positive(contour_follow_timeout_s), "contour_follow_timeout_s");
   OMNI_REQUIRE(NonNegative(contour_leash_m), "contour_leash_m");
+  OMNI_REQUIRE(NonNegative(contour_leash_slack_m), "contour_leash_slack_m");
   OMNI_REQUIRE(NonNegative(contour_leave_min_s), "contour_leave_min_s");
   OMNI_REQUIRE(NonNegative(contour_leave_margin_m), "contour_leave_margin_m");
   OMNI_REQUIRE(Positive(contour.follow_distance_m), "contour.follow_distance_m");

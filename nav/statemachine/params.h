@@ -70,6 +70,9 @@ struct Params {
   // it lost its node (apartment roam, seed 5: timeouts at targets 90 and 13/21 of two runs).
   // 0: no leash.
   double contour_leash_m = 0.7;
+  // A round that begins beyond the leash (back from the other way round, blocked again) may lead
+  // this much farther off than where it began before it is given up too.
+  double contour_leash_slack_m = 0.15;
   double contour_leave_min_s = 1.0;
   double contour_leave_margin_m = 0.3;
   obstacle::ContourParams contour;

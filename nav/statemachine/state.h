@@ -108,6 +108,7 @@ struct State {
   double held_s = 0;    // homing: held by the grid, accumulated
   int avoid_side = 0;   // OBSTACLE_AVOIDANCE: +1 obstacle kept on the left, -1 right
   double avoid_elapsed_s = 0;
+  double avoid_entry_offset_m = 0;  // ... distance off the approach line when the round began
   int last_avoid_side = 0;
   Timestamp last_avoid_end{0};
   double blocked_wait_s = 0;  // GENERAL_POSITIONING: stood this long before what blocks the edge

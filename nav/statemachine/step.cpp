@@ -250,6 +250,8 @@ class Stepper {
   Twist RunObstacleAvoidance(const Target& t);
   // Contour following has led the robot beyond Params::contour_leash_m of the approach's line.
   bool OffTheLeash(const Target& t) const;
+  // Distance of the map pose from the approach's line (from approach_from to the target).
+  double LeashOffset(const Target& t) const;
   Twist RunPoseStabilization(const Target& t);
   // GENERAL_POSITIONING's exits toward POSE_STABILIZATION; true if it switched.
   bool ArrivalSwitch(const Target& t, double distance_m);
@@ -966,6 +968,7 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
                                                               p_.obstacle_lookahead_m);
       EnterPhase(Phase::kObstacleAvoidance);
       s().avoid_side = side;
+      s().avoid_entry_offset_m = LeashOffset(t);
       return RunObstacleAvoidance(t);
     }
   }
@@ -988,14 +991,25 @@ bool Stepper::TargetDirectionClear(const Target& t, double distance_m) const {
                                     p_.corridor_half_width_m(), need) >= need;
 }
 
-bool Stepper::OffTheLeash(const Target& t) const {
+double Stepper::LeashOffset(const Target& t) const {
   const Pose2 m = Map();
   const double ax = out_.state.approach_from_x_m, ay = out_.state.approach_from_y_m;
   const double lx = t.pose.x_m - ax, ly = t.pose.y_m - ay;
   const double len = std::hypot(lx, ly);
-  if (p_.contour_leash_m <= 0 || len < 1e-6) return false;
-  const double off = std::fabs(lx * (m.y_m - ay) - ly * (m.x_m - ax)) / len;
-  return off > p_.contour_leash_m;
+  if (len < 1e-6) return 0;
+  return std::fabs(lx * (m.y_m - ay) - ly * (m.x_m - ax)) / len;
+}
+
+bool Stepper::OffTheLeash(const Target& t) const {
+  if (p_.contour_leash_m <= 0) return false;
+  // A round that began beyond the leash (the robot came back from the other way round and is
+  // blocked there) may go on while it leads no farther off than where it began. Ending it at
+  // once handed over to GENERAL_POSITIONING and back within the same cycle, every cycle, and
+  // the robot stood still until the approach timed out (stereo closed loop, box at (2.2, 0.05),
+  // 160 px stereo lens: 0.70 m off the line).
+  const double limit =
+      std::max(p_.contour_leash_m, out_.state.avoid_entry_offset_m + p_.contour_leash_slack_m);
+  return LeashOffset(t) > limit;
 }
 
 bool Stepper::PositioningStalled(const Target& t, double distance_m) {

@@ -303,6 +303,32 @@ TEST(PhasesTest, ContourFollowingIsKeptOnALeashToTheEdge) {
   EXPECT_EQ(h.s.avoid_side, -side);
 }
 
+// Given up beyond the leash and still blocked there, the other way round must be allowed to
+// start: ending it at once handed over to GENERAL_POSITIONING and back every cycle, and the
+// robot stood still until the approach timed out. It is bounded by where it began instead.
+TEST(PhasesTest, ARoundThatBeginsBeyondTheLeashIsNotEndedAtOnce) {
+  Harness h;
+  h.ToObstacleAvoidance();  // approach from (0, 0) to the node at (2, 0)
+  const int side = h.s.avoid_side;
+  const double off = h.p.contour_leash_m + 0.05;
+  h.in.odom.pose = Pose2{0.5, -side * off, 0};
+  h.Step();
+  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);  // given up
+  h.ClearGrid();
+  h.Steps(3);
+  h.PutWallAhead(1.1);  // blocked again, still beyond the leash
+  h.Step();
+  ASSERT_EQ(h.s.phase, Phase::kObstacleAvoidance);
+  EXPECT_EQ(h.s.avoid_side, -side);
+  h.Steps(5);
+  EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);  // going round, not bouncing back
+  EXPECT_TRUE(h.out.wheels.v_mps > 0 || h.out.wheels.w_radps != 0);
+  // Led farther off than where it began by more than the slack: given up as well.
+  h.in.odom.pose = Pose2{0.5, -side * (off + h.p.contour_leash_slack_m + 0.05), 0};
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+}
+
 TEST(PhasesTest, ContourFollowingIsBoundedInTime) {
   Harness h;
   h.ToObstacleAvoidance();
