@@ -242,14 +242,8 @@ Status RoamRobot::CaptureStereo(double pan_rad) {
   scene.noise_seed = opt_.seed * 2000003 + frame_++;
   if (Status s = stereo_->Render(pose_, pan_rad, scene, stereo_frame_); !s.ok()) return s;
   const auto& so = stereo_->options();
-  const cv::Mat& z = stereo_frame_.left_depth_m;
-  disparity_.create(z.rows, z.cols, CV_32F);
-  const float k = static_cast<float>(so.intrinsics.fx_px * so.baseline_m);
-  for (int y = 0; y < z.rows; ++y) {
-    const float* zr = z.ptr<float>(y);
-    float* dr = disparity_.ptr<float>(y);
-    for (int x = 0; x < z.cols; ++x) dr[x] = zr[x] > 0 ? k / zr[x] : 0.f;
-  }
+  services::SimDisparityAsSgbm(stereo_frame_.left_depth_m, so.intrinsics.fx_px * so.baseline_m,
+                               mapper_->params().disparity.num_disparities_px, disparity_);
   const motor::Odometry od = master_->odometry();
   const obstacle::Pose2 odom{od.x_m, od.y_m, od.theta_rad};
   return mapper_->ProcessDisparity(disparity_, {pan_rad, so.tilt_rad}, odom, clock_.now());

@@ -25,11 +25,14 @@
 
 namespace omninav::sim {
 
+// The simulated robot's stereo lens: 160 px at 320 px width is a +-45 degree view (a common
+// wide stereo module), so people beside the path are seen, and at 64 disparities SGBM reaches
+// 0.30 m. The earlier 250 px (+-33 degrees, 0.48 m) missed people at the side and right in front.
 struct PinholeIntrinsics {
   int width_px = 320;
   int height_px = 240;
-  double fx_px = 250.0;
-  double fy_px = 250.0;
+  double fx_px = 160.0;
+  double fy_px = 160.0;
   double cx_px = 159.5;
   double cy_px = 119.5;
 };

@@ -71,6 +71,7 @@ class StereoObstacleMapper {
 
   ObstacleSnapshot Snapshot() const { return grid_.Snapshot(); }
   const LocalGrid& grid() const { return grid_; }
+  const StereoObstacleParams& params() const { return params_; }
   const cv::Mat& disparity() const { return disparity_; }
   size_t last_point_count() const { return points_.size(); }
 

@@ -87,9 +87,9 @@ TEST(RobotStereo, MarksTheWallAheadNotTheFloor) {
 }
 
 TEST(RobotStereo, PanTurnsWhereTheWallLands) {
-  // Head panned 0.5 rad left: it sees the wall ahead to the left (y > 0), nothing to the right
-  // of the robot's axis.
-  const obstacle::ObstacleSnapshot s = RunStereo(0.5, 3);
+  // Head panned 0.8 rad left: with its +-45 degree view it sees the wall ahead to the left
+  // (y > 0), nothing to the right of the robot's axis.
+  const obstacle::ObstacleSnapshot s = RunStereo(0.8, 3);
   ASSERT_TRUE(s.valid);
   EXPECT_GT(Occupied(s, 1.25, 1.45, 0.2, 1.5), 5);
   EXPECT_EQ(Occupied(s, 0.2, 1.6, -1.5, -0.3), 0);
