@@ -37,3 +37,6 @@ add_dependencies(test_omninavd_hil omninavd omninav omninav-simdrive)
 omninav_add_test(test_robot_stereo LABELS unit SOURCES robot_stereo_test.cpp
   LIBS omninav_runtime omninav_sim_world)
 target_compile_definitions(test_robot_stereo PRIVATE OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The simulations' depth -> SGBM-like disparity (daemon/services/sim_stereo_mount.h).
+omninav_add_test(test_sim_stereo_mount LABELS unit SOURCES sim_stereo_mount_test.cpp
+  LIBS omninav_sim_world omninav_obstacle_stereo)

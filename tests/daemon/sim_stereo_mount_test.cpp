@@ -1,0 +1,41 @@
+// The simulations' true depth -> disparity keeps only what SGBM could match: nothing nearer than
+// f B / (num_disparities - 1), and nothing in the left image's first num_disparities columns.
+#include "daemon/services/sim_stereo_mount.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include <cmath>
+
+namespace omninav::services {
+namespace {
+
+TEST(SimDisparityAsSgbm, KeepsWhatSgbmCouldMatch) {
+  const double fb = 160.0 * 0.12;  // 19.2 px m: 63 px is 0.305 m
+  cv::Mat depth(4, 320, CV_32F, cv::Scalar(1.0));
+  depth.at<float>(1, 200) = 0.31f;  // just beyond the near limit
+  depth.at<float>(1, 201) = 0.30f;  // just inside it
+  depth.at<float>(2, 200) = 0.0f;   // nothing seen
+  cv::Mat d;
+  SimDisparityAsSgbm(depth, fb, 64, d);
+  ASSERT_EQ(d.type(), CV_32F);
+  ASSERT_EQ(d.size(), depth.size());
+  EXPECT_FLOAT_EQ(d.at<float>(0, 64), 19.2f);  // the first column SGBM fills
+  EXPECT_FLOAT_EQ(d.at<float>(0, 319), 19.2f);
+  EXPECT_EQ(d.at<float>(0, 63), 0.0f);  // the left band
+  EXPECT_EQ(d.at<float>(3, 0), 0.0f);
+  EXPECT_NEAR(d.at<float>(1, 200), 19.2 / 0.31, 1e-3);
+  EXPECT_EQ(d.at<float>(1, 201), 0.0f);
+  EXPECT_EQ(d.at<float>(2, 200), 0.0f);
+}
+
+TEST(SimDisparityAsSgbm, TheSimulatedPairSeesFortyFiveDegreesAndThirtyCentimetres) {
+  const sim::StereoOptions so;
+  const obstacle::StereoCalibration c = SimStereoCalibration(so);
+  EXPECT_NEAR(std::atan2(0.5 * c.width_px, c.fx_px), M_PI / 4, 0.01);
+  EXPECT_NEAR(c.fx_px * c.baseline_m / 63.0, 0.30, 0.01);
+}
+
+}  // namespace
+}  // namespace omninav::services
