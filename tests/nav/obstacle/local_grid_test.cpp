@@ -47,10 +47,8 @@ double PanFor(double off_axis_rad) {
   return std::atan2(kWallY, kEndX - m.pan_axis_x_m) - off_axis_rad;
 }
 
-TEST(LocalGridTest, AWallsEndAtTheEdgeOfTheViewIsNotClearedAsSeenThrough) {
-  StereoObstacleMapper mapper(TestCalibration(), TestMount(), StereoObstacleParams{});
-  const double half = std::atan2(0.5 * TestCalibration().width_px, TestCalibration().fx_px);
-  // Looked at squarely for four frames: the end is in the grid.
+// Four frames looking squarely at the jamb's end, from t = 1 s: the end is in the grid.
+void SeeTheEndSquarely(StereoObstacleMapper& mapper) {
   const HeadAngles squarely{PanFor(0), kTilt};
   const auto seen = Render(JambScene(), TestCalibration(), TestMount(), squarely);
   for (int i = 0; i < 4; ++i) {
@@ -58,6 +56,12 @@ TEST(LocalGridTest, AWallsEndAtTheEdgeOfTheViewIsNotClearedAsSeenThrough) {
         mapper.ProcessDisparity(seen.disparity_px, squarely, Pose2{}, FromSeconds(1 + 0.1 * i))
             .ok());
   }
+}
+
+TEST(LocalGridTest, AWallsEndAtTheEdgeOfTheViewIsNotClearedAsSeenThrough) {
+  StereoObstacleMapper mapper(TestCalibration(), TestMount(), StereoObstacleParams{});
+  const double half = std::atan2(0.5 * TestCalibration().width_px, TestCalibration().fx_px);
+  SeeTheEndSquarely(mapper);
   const int before = CellsAtTheEnd(mapper.Snapshot());
   ASSERT_GE(before, 2);
   // The head turns away until the end is a degree inside the view's right edge: only a sliver
@@ -77,15 +81,10 @@ TEST(LocalGridTest, ACellSeenThroughAcrossItsWholeWidthIsCleared) {
   // The same end, then the jamb is gone (a door swung away) and the head looks squarely at
   // where it was: the cells are seen through in every direction they span, and clear.
   StereoObstacleMapper mapper(TestCalibration(), TestMount(), StereoObstacleParams{});
+  SeeTheEndSquarely(mapper);
   const HeadAngles squarely{PanFor(0), kTilt};
-  const auto seen = Render(JambScene(), TestCalibration(), TestMount(), squarely);
   const auto gone =
       Render({Floor(), testing::WallX(3.0, 3.0, 2.0)}, TestCalibration(), TestMount(), squarely);
-  for (int i = 0; i < 4; ++i) {
-    ASSERT_TRUE(
-        mapper.ProcessDisparity(seen.disparity_px, squarely, Pose2{}, FromSeconds(1 + 0.1 * i))
-            .ok());
-  }
   ASSERT_GE(CellsAtTheEnd(mapper.Snapshot()), 2);
   for (int i = 0; i < 3; ++i) {
     ASSERT_TRUE(
