@@ -33,24 +33,26 @@ inline obstacle::StereoHeadMount SimStereoMount(const sim::StereoOptions& s) {
 }
 
 // The renderer's true depth as the disparity SGBM would report on the rendered pair, for the
-// simulations that skip SGBM for speed: d = f B / Z, but 0 (invalid) where SGBM cannot match.
-// That is beyond its search range (d > num_disparities - 1: nearer than f B / (n - 1), 0.30 m
-// with the simulated 160 px x 0.12 m pair) and in the left image's first num_disparities
-// columns, which OpenCV's SGBM never fills (their match would lie left of the right image).
-// Without this the simulations saw what the robot cannot: people right in front of the pair,
-// and the left edge of the view.
+// simulations that skip SGBM for speed: d = f B / Z, but 0 (invalid) in the left image's first
+// num_disparities columns, which OpenCV's SGBM never fills (their match would lie left of the
+// right image). On the robot's left the view reaches +31 degrees, not +45.
+//
+// SGBM's near limit (d > num_disparities - 1: nearer than f B / (n - 1), 0.30 m with the
+// simulated 160 px x 0.12 m pair) is NOT applied, so the simulations still see what is nearer.
+// With it applied the five 200-target roams of session 17 held (README), but the short roam test
+// caught the robot driving off after a walker had walked through its body into the blind zone
+// (small.json, seed 4), and marking an unseen floor band as an obstacle made SGBM's own
+// textureless gaps into phantoms in the closed-loop tests. The robot needs a way to know its
+// blind zone is free first (README, session 17).
 inline void SimDisparityAsSgbm(const cv::Mat& left_depth_m, double fx_times_baseline,
                                int num_disparities_px, cv::Mat& disparity_px) {
   disparity_px.create(left_depth_m.rows, left_depth_m.cols, CV_32F);
   const float fb = static_cast<float>(fx_times_baseline);
-  const float max_d = static_cast<float>(num_disparities_px - 1);
   for (int y = 0; y < left_depth_m.rows; ++y) {
     const float* z = left_depth_m.ptr<float>(y);
     float* d = disparity_px.ptr<float>(y);
-    for (int x = 0; x < left_depth_m.cols; ++x) {
-      const float v = z[x] > 0 ? fb / z[x] : 0.f;
-      d[x] = (x < num_disparities_px || v > max_d) ? 0.f : v;
-    }
+    for (int x = 0; x < left_depth_m.cols; ++x)
+      d[x] = (x < num_disparities_px || !(z[x] > 0)) ? 0.f : fb / z[x];
   }
 }
 

@@ -1,5 +1,5 @@
-// The simulations' true depth -> disparity keeps only what SGBM could match: nothing nearer than
-// f B / (num_disparities - 1), and nothing in the left image's first num_disparities columns.
+// The simulations' true depth -> disparity drops the left image's first num_disparities columns,
+// which SGBM never fills; it keeps what is nearer than SGBM's near limit (see the header).
 #include "daemon/services/sim_stereo_mount.h"
 
 #include <gtest/gtest.h>
@@ -11,11 +11,11 @@
 namespace omninav::services {
 namespace {
 
-TEST(SimDisparityAsSgbm, KeepsWhatSgbmCouldMatch) {
+TEST(SimDisparityAsSgbm, DropsTheLeftBandSgbmNeverFills) {
   const double fb = 160.0 * 0.12;  // 19.2 px m: 63 px is 0.305 m
   cv::Mat depth(4, 320, CV_32F, cv::Scalar(1.0));
-  depth.at<float>(1, 200) = 0.31f;  // just beyond the near limit
-  depth.at<float>(1, 201) = 0.30f;  // just inside it
+  depth.at<float>(1, 200) = 0.31f;  // just beyond SGBM's near limit
+  depth.at<float>(1, 201) = 0.20f;  // inside it: kept (not modelled)
   depth.at<float>(2, 200) = 0.0f;   // nothing seen
   cv::Mat d;
   SimDisparityAsSgbm(depth, fb, 64, d);
@@ -26,7 +26,7 @@ TEST(SimDisparityAsSgbm, KeepsWhatSgbmCouldMatch) {
   EXPECT_EQ(d.at<float>(0, 63), 0.0f);  // the left band
   EXPECT_EQ(d.at<float>(3, 0), 0.0f);
   EXPECT_NEAR(d.at<float>(1, 200), 19.2 / 0.31, 1e-3);
-  EXPECT_EQ(d.at<float>(1, 201), 0.0f);
+  EXPECT_NEAR(d.at<float>(1, 201), 19.2 / 0.20, 1e-3);
   EXPECT_EQ(d.at<float>(2, 200), 0.0f);
 }
 

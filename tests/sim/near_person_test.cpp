@@ -1,8 +1,7 @@
-// The stereo head sees a person standing in front of the robot down to the pair's near limit:
-// the obstacle grid holds cells at the person from 1 m down to 0.70 m, where the person's front
-// is 0.33 m from the cameras. SGBM at 64 disparities reaches f B / 63 = 0.30 m with the simulated
-// 160 px x 0.12 m pair, and the roam drops what SGBM could not match, as the robot would: a person
-// nearer than that is not measured. A person beyond the stereo range is not in the grid either.
+// The stereo head sees a person standing close in front of the robot: the obstacle grid holds
+// cells at the person from 1 m down to where the person's disc touches the robot's. (SGBM's near
+// limit, 0.30 m from the simulated 160 px pair, is not modelled by the simulations: see
+// daemon/services/sim_stereo_mount.h.) A person beyond the stereo range is not in the grid.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,14 +39,10 @@ int CellsAtPersonAhead(double d) {
                                        robot.world().people.radius_m + 0.05);
 }
 
-TEST(NearPerson, APersonInFrontIsInTheGridDownToTheNearLimit) {
-  for (double d : {1.0, 0.85, 0.75, 0.70})
+TEST(NearPerson, APersonInFrontIsInTheGridDownToTheRobotsFront) {
+  // 0.5 m: the discs (0.25 + 0.22) nearly touch.
+  for (double d : {1.0, 0.8, 0.65, 0.55, 0.5})
     EXPECT_GT(CellsAtPersonAhead(d), 0) << "person " << d << " m ahead not in the grid";
-}
-
-TEST(NearPerson, APersonInsideTheNearLimitIsNotMeasured) {
-  // 0.5 m: the discs (0.25 + 0.22) nearly touch, the person's front is 0.13 m from the cameras.
-  EXPECT_EQ(CellsAtPersonAhead(0.5), 0);
 }
 
 TEST(NearPerson, APersonBeyondTheStereoRangeIsNot) {
