@@ -243,7 +243,7 @@ Status RoamRobot::CaptureStereo(double pan_rad) {
   if (Status s = stereo_->Render(pose_, pan_rad, scene, stereo_frame_); !s.ok()) return s;
   const auto& so = stereo_->options();
   services::SimDisparityAsSgbm(stereo_frame_.left_depth_m, so.intrinsics.fx_px * so.baseline_m,
-                               mapper_->params().disparity.num_disparities_px, disparity_);
+                               mapper_->params().disparity, disparity_);
   const motor::Odometry od = master_->odometry();
   const obstacle::Pose2 odom{od.x_m, od.y_m, od.theta_rad};
   return mapper_->ProcessDisparity(disparity_, {pan_rad, so.tilt_rad}, odom, clock_.now());

@@ -187,12 +187,12 @@ void SimSensors::RunStereo() {
     scene.noise_seed = config_.sim.seed * 2000003 + taken;
     Status s = stereo_->Render(r.pose, r.pan_rad, scene, stereo_frame_);
     if (s.ok()) {
-      // The renderer's true depth as disparity, without the left band SGBM never fills (what
-      // it drops and what not: SimDisparityAsSgbm). SGBM on the rendered pair is what the robot
-      // runs and nav/obstacle tests, skipped here for speed as the roam bench does.
+      // The renderer's true depth as disparity, without what SGBM cannot match in the left
+      // band (what it drops and what not: SimDisparityAsSgbm). SGBM on the rendered pair is what
+      // the robot runs and nav/obstacle tests, skipped here for speed as the roam bench does.
       const auto& so = stereo_->options();
       services::SimDisparityAsSgbm(stereo_frame_.left_depth_m, so.intrinsics.fx_px * so.baseline_m,
-                                   mapper_->params().disparity.num_disparities_px, disparity_);
+                                   mapper_->params().disparity, disparity_);
       s = mapper_->ProcessDisparity(disparity_, {r.pan_rad, so.tilt_rad}, r.odom, r.t);
     }
     if (s.ok()) {

@@ -7,8 +7,11 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include <algorithm>
+
 #include "drivers/sim/stereo_renderer.h"
 #include "nav/obstacle/stereo_geometry.h"
+#include "nav/obstacle/stereo_obstacles.h"
 
 namespace omninav::services {
 
@@ -33,9 +36,10 @@ inline obstacle::StereoHeadMount SimStereoMount(const sim::StereoOptions& s) {
 }
 
 // The renderer's true depth as the disparity SGBM would report on the rendered pair, for the
-// simulations that skip SGBM for speed: d = f B / Z, but 0 (invalid) in the left image's first
-// num_disparities columns, which OpenCV's SGBM never fills (their match would lie left of the
-// right image). On the robot's left the view reaches +31 degrees, not +45.
+// simulations that skip SGBM for speed: d = f B / Z, but 0 (invalid) where SGBM cannot match.
+// That is the left band (DisparityParams::recover_left_band): with it recovered, a pixel at
+// column u keeps d <= u only, so a person at 1 m is seen to +41 degrees and one at 0.5 m to +37;
+// without it, the first min + num disparities columns are empty and the view ends at +31.
 //
 // SGBM's near limit (d > num_disparities - 1: nearer than f B / (n - 1), 0.30 m with the
 // simulated 160 px x 0.12 m pair) is NOT applied, so the simulations still see what is nearer.
@@ -45,14 +49,18 @@ inline obstacle::StereoHeadMount SimStereoMount(const sim::StereoOptions& s) {
 // textureless gaps into phantoms in the closed-loop tests. The robot needs a way to know its
 // blind zone is free first (README, session 17).
 inline void SimDisparityAsSgbm(const cv::Mat& left_depth_m, double fx_times_baseline,
-                               int num_disparities_px, cv::Mat& disparity_px) {
+                               const obstacle::DisparityParams& sgbm, cv::Mat& disparity_px) {
   disparity_px.create(left_depth_m.rows, left_depth_m.cols, CV_32F);
   const float fb = static_cast<float>(fx_times_baseline);
+  const int band = std::max(0, sgbm.min_disparity_px) + sgbm.num_disparities_px;
   for (int y = 0; y < left_depth_m.rows; ++y) {
     const float* z = left_depth_m.ptr<float>(y);
     float* d = disparity_px.ptr<float>(y);
-    for (int x = 0; x < left_depth_m.cols; ++x)
-      d[x] = (x < num_disparities_px || !(z[x] > 0)) ? 0.f : fb / z[x];
+    for (int x = 0; x < left_depth_m.cols; ++x) {
+      const float di = z[x] > 0 ? fb / z[x] : 0.f;
+      const bool matched = x >= band || (sgbm.recover_left_band && di <= static_cast<float>(x));
+      d[x] = matched ? di : 0.f;
+    }
   }
 }
 

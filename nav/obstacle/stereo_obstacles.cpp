@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -54,9 +55,24 @@ Status DisparityComputer::Compute(const cv::Mat& left, const cv::Mat& right, cv:
   if (!to_gray(left, gray_l_) || !to_gray(right, gray_r_)) {
     return Status::Invalid("stereo: images must be GRAY8 or BGR8");
   }
-  sgbm_->compute(gray_l_, gray_r_, raw_);
-  // SGBM gives 16 x disparity in CV_16S; invalid pixels are (min_disparity - 1) * 16.
-  raw_.convertTo(out, CV_32F, 1.0 / 16.0);
+  if (!params_.recover_left_band) {
+    sgbm_->compute(gray_l_, gray_r_, raw_);
+    // SGBM gives 16 x disparity in CV_16S; invalid pixels are (min_disparity - 1) * 16.
+    raw_.convertTo(out, CV_32F, 1.0 / 16.0);
+    return Status::Ok();
+  }
+  const int pad = std::max(0, params_.min_disparity_px) + params_.num_disparities_px;
+  cv::copyMakeBorder(gray_l_, padded_l_, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::copyMakeBorder(gray_r_, padded_r_, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
+  sgbm_->compute(padded_l_, padded_r_, raw_);
+  raw_(cv::Rect(pad, 0, gray_l_.cols, gray_l_.rows)).convertTo(out, CV_32F, 1.0 / 16.0);
+  // A disparity beyond the column puts the match in the black padding, not in the right image.
+  for (int y = 0; y < out.rows; ++y) {
+    float* d = out.ptr<float>(y);
+    for (int x = 0; x < std::min(pad, out.cols); ++x) {
+      if (d[x] > static_cast<float>(x)) d[x] = static_cast<float>(params_.min_disparity_px - 1);
+    }
+  }
   return Status::Ok();
 }
 

@@ -31,6 +31,12 @@ struct DisparityParams {
   int disp12_max_diff_px = 1;
   int pre_filter_cap = 63;
   bool full_dp = false;  // StereoSGBM::MODE_HH (8 paths) instead of MODE_SGBM_3WAY
+  // SGBM leaves the left image's first min + num disparities columns empty: their full search
+  // would reach left of the right image. With this on, both images get that many black columns
+  // on the left, so a pixel at column u keeps a disparity d <= u (its match lies inside the right
+  // image) and anything larger, a match into the black, is dropped. On the robot's 320 px pair
+  // this widens the view on the left from +31 to +41 degrees at 1 m (+37 at 0.5 m).
+  bool recover_left_band = true;
   Status Validate() const;
 };
 
@@ -53,7 +59,7 @@ class DisparityComputer {
  private:
   DisparityParams params_;
   cv::Ptr<cv::StereoSGBM> sgbm_;
-  cv::Mat gray_l_, gray_r_, raw_;
+  cv::Mat gray_l_, gray_r_, padded_l_, padded_r_, raw_;
 };
 
 class StereoObstacleMapper {

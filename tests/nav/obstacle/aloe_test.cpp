@@ -53,16 +53,27 @@ TEST(AloeTest, SgbmAgreesWithGroundTruth) {
   std::vector<float> ratio;
   long known = 0, known_matchable = 0, covered = 0, within1 = 0, within2 = 0, within1_m = 0,
        within2_m = 0, covered_within2 = 0;
+  // The left band (x < num disparities), which SGBM alone leaves empty (recover_left_band).
+  long band_matchable = 0, band_within2 = 0, band_covered = 0, band_covered_within2 = 0,
+       beyond_column = 0;
   for (int y = 0; y < gt.rows; ++y) {
     for (int x = 0; x < gt.cols; ++x) {
       const int g = gt.at<uint8_t>(y, x);
       if (g == 0) continue;
       ++known;
-      // Left columns closer to the border than the search range cannot be matched at all.
-      const bool matchable = x >= p.num_disparities_px;
+      // A pixel whose match would lie left of the right image (g > x) cannot be matched at all.
+      const bool matchable = x >= g;
+      const bool band = x < p.num_disparities_px;
       known_matchable += matchable;
+      band_matchable += band && matchable;
       const float d = disp.at<float>(y, x);
       if (!(d > 0)) continue;
+      beyond_column += d > static_cast<float>(x);
+      if (band) {
+        ++band_covered;
+        band_covered_within2 += std::fabs(d - static_cast<float>(g)) <= 2.0f;
+        band_within2 += matchable && std::fabs(d - static_cast<float>(g)) <= 2.0f;
+      }
       ++covered;
       ratio.push_back(d / static_cast<float>(g));
       const float e = std::fabs(d - static_cast<float>(g));
@@ -87,15 +98,24 @@ TEST(AloeTest, SgbmAgreesWithGroundTruth) {
   std::printf(
       "aloe %dx%d, GT max %.0f px, SGBM %d disparities block %d:\n"
       "  median SGBM/GT %.3f; SGBM gives a disparity at %.1f %% of GT pixels\n"
-      "  within 1 px: %.1f %% of all GT pixels, %.1f %% of matchable ones (x >= %d)\n"
+      "  within 1 px: %.1f %% of all GT pixels, %.1f %% of matchable ones (GT <= x; band %d)\n"
       "  within 2 px: %.1f %% of all GT pixels, %.1f %% of matchable ones\n"
-      "  of the disparities SGBM gives, %.1f %% are within 2 px\n",
+      "  of the disparities SGBM gives, %.1f %% are within 2 px\n"
+      "  left band (x < %d): %ld matchable GT pixels, %.1f %% of them within 2 px; of the\n"
+      "  disparities given there %.1f %% are within 2 px\n",
       gt.cols, gt.rows, gt_max, p.num_disparities_px, p.block_size_px, median_ratio, 100 * cov,
-      100 * f1, 100 * f1m, p.num_disparities_px, 100 * f2, 100 * f2m, 100 * precision2);
+      100 * f1, 100 * f1m, p.num_disparities_px, 100 * f2, 100 * f2m, 100 * precision2,
+      p.num_disparities_px, band_matchable, 100.0 * band_within2 / std::max(1L, band_matchable),
+      100.0 * band_covered_within2 / std::max(1L, band_covered));
   EXPECT_NEAR(median_ratio, 1.0, 0.02);  // GT is in pixels at this resolution
   EXPECT_GT(f1m, 0.78);
   EXPECT_GT(f2m, 0.82);
   EXPECT_GT(precision2, 0.95);  // few wrong depths: what it reports can be trusted
+  // The recovered band: filled, and as trustworthy as the rest; never a match into the padding.
+  ASSERT_GT(band_matchable, 10000);
+  EXPECT_GT(static_cast<double>(band_within2) / band_matchable, 0.6);
+  EXPECT_GT(static_cast<double>(band_covered_within2) / band_covered, 0.95);
+  EXPECT_EQ(beyond_column, 0);
 }
 
 }  // namespace
