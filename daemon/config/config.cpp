@@ -361,6 +361,7 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   r.Real("homing_error_refine", &c.homing_error_refine, 0.0, 10.0);
   r.Real("homing_refine_s", &c.homing_refine_s, 0.0, 600.0);
   r.Integer("homing_average_frames", &c.homing_average_frames, 1, kMaxHomingAverageFrames);
+  r.Bool("homing_average_vectors", &c.homing_average_vectors);
   r.Real("homing_fail_s", &c.homing_fail_s, 0.0, 600.0, true);
   r.Integer("homing_min_matches", &c.homing_min_matches, 1, 100000);
   r.Integer("homing_weak_view_min_matches", &c.homing_weak_view_min_matches, 0, 100000);

@@ -123,6 +123,7 @@ sm::Params ParamsFromConfig(const Config& c) {
   p.homing_done_refine_s = n.homing_refine_s;
   static_assert(kMaxHomingAverageFrames == sm::kMaxHomingAverageFrames);
   p.homing_done_average_frames = n.homing_average_frames;
+  p.homing_done_average_vectors = n.homing_average_vectors;
   p.homing_min_matches = n.homing_min_matches;
   p.homing_weak_view_min_matches = n.homing_weak_view_min_matches;
   p.homing_weak_view_odometry_m = n.homing_weak_view_odometry_m;

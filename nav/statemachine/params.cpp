@@ -119,6 +119,8 @@ Status Params::Validate() const {
                    near_slow_range_m <= obstacle_lookahead_m,
                "near_stop_range_m / near_slow_range_m");
   OMNI_REQUIRE(NonNegative(look_start_speed_mps), "look_start_speed_mps");
+  OMNI_REQUIRE(NonNegative(look_sides_rad) && look_sides_rad <= pan_max_rad, "look_sides_rad");
+  OMNI_REQUIRE(NonNegative(look_sides_max_age_s), "look_sides_max_age_s");
   OMNI_REQUIRE(Positive(drive_max_duration_s), "drive_max_duration_s");
 #undef OMNI_REQUIRE
   return Status::Ok();

@@ -102,6 +102,16 @@ struct Params {
   // errors 0.028, 0.027, then one frame 0.003 (below refine_error), settled 6.9 cm short; the
   // frames after it were 0.014 and 0.030. 1: the current frame alone.
   int homing_done_average_frames = 3;
+  // ... and that mean is the norm of the frames' mean home vector (each turned into the odometry
+  // frame by the heading it was seen at), not the mean of their norms. A norm is never below
+  // zero, so noise raises the mean of norms by about its own size wherever the robot stands,
+  // while noise in the vectors averages out. Apartment roam, session 17, seed 1, target 35: at
+  // the poor bedroom node 14 (20 matches at teaching) the robot stood within 6 cm of it and turned
+  // 3438 degrees in 160 s; the mean of three norms was never low enough to settle and the target
+  // timed out 1.9 cm off. Offline on that trace, the same thresholds on the mean vector settle
+  // after 13 s.
+  // false: the mean of the norms.
+  bool homing_done_average_vectors = true;
   // Eq. 4's speed is proportional to the error, so near the goal it crawls (0.6 mm/s per 0.001
   // of error with the roam's gain): the refinement's bounded time then covers a centimetre or
   // two, and real drives have a dead band there. Below this the forward speed is raised to it
@@ -220,6 +230,17 @@ struct Params {
   // (apartment roam, seed 5, t = 4447.9 s). <= 0: off.
   double look_before_start_rad = 0.17;
   double look_start_speed_mps = 0.03;
+  // ... and before that, when an approach starts in GENERAL_POSITIONING (not when contour
+  // following hands back to it), frames no older than look_sides_max_age_s must have looked to
+  // both sides, look_sides_rad off the heading (within look_before_start_rad;
+  // right first; the robot stands meanwhile), so the grid knows what stands beside the body it
+  // is about to sweep. Why: in two roams of session 18
+  // (apartment seed 1 at t = 2995.3 s, hall seed 1 at 638.5 s) a walker walked through the
+  // standing robot from behind and stopped beside it, 70-74 deg off the heading, outside the
+  // +-45 deg view, and the robot drove off and clipped them: the only robot-caused contacts of
+  // the first 50-60 targets. With 0.8 rad the +-45 deg view reaches +-91 deg. 0: off.
+  double look_sides_rad = 0.8;
+  double look_sides_max_age_s = 2.0;
   // Near field, as a collision monitor's slow-down zone: in GENERAL_POSITIONING the forward
   // speed is also scaled by the nearest occupied cell within
   // +-near_sector_half_angle_rad of the heading (range from the robot's centre): 0 at

@@ -96,11 +96,18 @@ struct State {
   double refine_s = 0;       // ... time homed on below the enter threshold (refine_error)
   int converged_cycles = 0;  // cycles settled
   int converged_frames = 0;  // ... and camera frames (distinct visual stamps) in them
-  // The last frames' homing errors (a ring; Params::homing_done_average_frames) and how many
-  // this phase has seen.
+  // The last frames' homing errors and home vectors in the odometry frame (a ring;
+  // Params::homing_done_average_frames) and how many this phase has seen.
   float recent_errors[kMaxHomingAverageFrames] = {};
+  float recent_home_x[kMaxHomingAverageFrames] = {};
+  float recent_home_y[kMaxHomingAverageFrames] = {};
   int recent_error_count = 0;
   Timestamp last_homing_frame{0};
+  // The newest stereo frames that looked to the right and to the left (Params::look_sides_rad),
+  // and the robot's odometry heading then.
+  Timestamp looked_right{0}, looked_left{0};
+  bool look_sides_pending = false;  // an approach began and has not yet driven off
+  double looked_right_heading_rad = 0, looked_left_heading_rad = 0;
   bool final_align = false;   // POSE_STABILIZATION's final heading alignment
   bool weak_arrival = false;  // ... after arrival on a weak view (Params::homing_weak_view_*)
   int weak_frames = 0;  // homing: frames in a row below homing_min_matches, above the weak floor

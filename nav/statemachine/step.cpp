@@ -17,17 +17,26 @@ using obstacle::Inverse;
 using obstacle::Twist;
 using obstacle::WrapAngle;
 
-// The homing frames' errors (State::recent_errors, a ring): the newest one is pushed, and the
-// mean of the newest n (n <= the frames pushed) read.
-void PushHomingError(State& s, float error) {
-  s.recent_errors[s.recent_error_count % kMaxHomingAverageFrames] = error;
+// The homing frames (State::recent_errors, a ring): the newest frame's error and home vector,
+// turned into the odometry frame by the heading it was seen at, are pushed; the error of the
+// newest n (n <= the frames pushed) is read, see Params::homing_done_average_vectors.
+void PushHomingFrame(State& s, const VisualInput& v, double odom_heading_rad) {
+  const int i = s.recent_error_count % kMaxHomingAverageFrames;
+  const double c = std::cos(odom_heading_rad), sn = std::sin(odom_heading_rad);
+  s.recent_errors[i] = v.homing_error;
+  s.recent_home_x[i] = static_cast<float>(c * double{v.home_vx} - sn * double{v.home_vy});
+  s.recent_home_y[i] = static_cast<float>(sn * double{v.home_vx} + c * double{v.home_vy});
   ++s.recent_error_count;
 }
-double MeanOfNewestErrors(const State& s, int n) {
-  double sum = 0;
-  for (int i = 1; i <= n; ++i)
-    sum += double{s.recent_errors[(s.recent_error_count - i) % kMaxHomingAverageFrames]};
-  return sum / n;
+double ErrorOfNewestFrames(const State& s, int n, bool of_mean_vector) {
+  double sum = 0, x = 0, y = 0;
+  for (int i = 1; i <= n; ++i) {
+    const int k = (s.recent_error_count - i) % kMaxHomingAverageFrames;
+    sum += double{s.recent_errors[k]};
+    x += double{s.recent_home_x[k]};
+    y += double{s.recent_home_y[k]};
+  }
+  return of_mean_vector ? std::hypot(x, y) / n : sum / n;
 }
 
 // The target of the current leg (or of the start-node stabilization when leg_index == -1).
@@ -148,6 +157,9 @@ class Stepper {
       s().approach_from_x_m = m.x_m;
       s().approach_from_y_m = m.y_m;
     }
+    // A new approach that starts in general positioning looks to both sides before it drives
+    // off (Params::look_sides_rad); a hand-over back from contour following does not.
+    if (!same_approach) s().look_sides_pending = ph == Phase::kGeneralPositioning;
     s().phase = ph;
     s().phase_since = now_;
     s().phase_elapsed_s = 0;
@@ -647,7 +659,8 @@ bool Stepper::WeakViewArrival(const Target& t) const {
     return false;
   const int frames = p_.homing_done_average_frames;
   if (st.weak_frames < frames) return false;
-  if (MeanOfNewestErrors(st, frames) > p_.homing_done_exit_error) return false;
+  if (ErrorOfNewestFrames(st, frames, p_.homing_done_average_vectors) > p_.homing_done_exit_error)
+    return false;
   const Pose2 m = Map();
   return std::hypot(t.pose.x_m - m.x_m, t.pose.y_m - m.y_m) <= p_.homing_weak_view_odometry_m;
 }
@@ -873,11 +886,49 @@ double Stepper::ClearDistance(Twist t) const {
 }
 
 Twist Stepper::ConstrainByGrid(Twist t) {
-  if (t.v_mps <= 0) return t;
   const obstacle::ObstacleSnapshot& g = in_.obstacles;
-  if (p_.look_before_start_rad > 0 && g.view_known &&
+  if (g.view_known && p_.look_sides_rad > 0) {
+    // Which side the newest frame looked to, from where the robot heads now (both in the
+    // odometry frame, so a turn since exposure is accounted for).
+    const double rel = WrapAngle(g.view_heading_rad - in_.odom.pose.theta_rad);
+    const double reach = p_.look_sides_rad - std::max(0.0, p_.look_before_start_rad);
+    if (rel <= -reach) {
+      s().looked_right = g.stamp;
+      s().looked_right_heading_rad = in_.odom.pose.theta_rad;
+    }
+    if (rel >= reach) {
+      s().looked_left = g.stamp;
+      s().looked_left_heading_rad = in_.odom.pose.theta_rad;
+    }
+  }
+  if (t.v_mps <= 0) return t;
+  const bool starting =
+      g.view_known &&
       (s().phase == Phase::kGeneralPositioning || s().phase == Phase::kObstacleAvoidance) &&
-      s().last_command.v_mps < p_.look_start_speed_mps) {
+      s().last_command.v_mps < p_.look_start_speed_mps;
+  if (starting && p_.look_sides_rad > 0 && s().look_sides_pending) {
+    // Beside the body is outside the view whenever the head looks ahead, and someone may have
+    // come up there while the robot stood (Params::look_sides_rad): look right, then left,
+    // standing (a turn meanwhile would move the sides). Only when an approach starts: contour
+    // following and the general positioning it hands back to turn and creep all the time, and
+    // standing to look there let the grid forget the obstacle they go round.
+    struct Side {
+      Timestamp looked;
+      double heading_rad, pan_rad;
+    };
+    for (const Side& side :
+         {Side{s().looked_right, s().looked_right_heading_rad, -p_.look_sides_rad},
+          Side{s().looked_left, s().looked_left_heading_rad, p_.look_sides_rad}}) {
+      // Too old, or the robot has turned since (that side is elsewhere now).
+      if (side.looked.count() == 0 || ToSeconds(now_ - side.looked) > p_.look_sides_max_age_s ||
+          std::fabs(WrapAngle(in_.odom.pose.theta_rad - side.heading_rad)) >
+              std::max(p_.look_before_start_rad, 0.1)) {
+        look_pan_rad_ = side.pan_rad;
+        return {};
+      }
+    }
+  }
+  if (p_.look_before_start_rad > 0 && starting) {
     // The grid only knows what the head looked at. Starting off along an arc it has not looked
     // along (after a turn in place the head points toward the turn) could drive into what came
     // up meanwhile: hold v until a frame looked there.
@@ -890,6 +941,7 @@ Twist Stepper::ConstrainByGrid(Twist t) {
       return t;
     }
   }
+  if (starting) s().look_sides_pending = false;  // it has looked: it drives off
   const double d = ClearDistance(t);
   double scale =
       obstacle::SpeedScaleForClearance(d, p_.obstacle_stop_distance_m, p_.obstacle_slow_distance_m);
@@ -1106,7 +1158,7 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
       s().last_homing_frame = v.stamp;
       if (p_.homing_weak_view_min_matches > 0 &&
           v.positive_matches >= p_.homing_weak_view_min_matches) {
-        PushHomingError(s(), v.homing_error);
+        PushHomingFrame(s(), v, in_.odom.pose.theta_rad);
         ++s().weak_frames;
       } else {
         s().weak_frames = 0;
@@ -1157,9 +1209,11 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   const double exit = t.pass_through ? p_.waypoint_done_exit_error : p_.homing_done_exit_error;
   const bool new_frame = v.stamp != s().last_homing_frame;
   s().last_homing_frame = v.stamp;
-  if (new_frame) PushHomingError(s(), v.homing_error);
+  if (new_frame) PushHomingFrame(s(), v, in_.odom.pose.theta_rad);
   const int averaged = std::min(s().recent_error_count, p_.homing_done_average_frames);
-  const double err = averaged > 0 ? MeanOfNewestErrors(s(), averaged) : double{v.homing_error};
+  const double err = averaged > 0
+                         ? ErrorOfNewestFrames(s(), averaged, p_.homing_done_average_vectors)
+                         : double{v.homing_error};
   const bool enough_frames = s().recent_error_count >= p_.homing_done_average_frames;
   // A weak view steers but does not certify arrival at a stop (Params::homing_done_min_matches).
   // A node the route passes only re-anchors odometry: its homing is not held up by this.

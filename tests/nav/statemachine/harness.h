@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "nav/statemachine/step.h"
@@ -187,13 +188,17 @@ class Harness {
     }
     ASSERT_EQ(s.phase, Phase::kObstacleAvoidance);
   }
+  // The node seen with `error` (the home vector's norm, as the vision thread reports it) and a
+  // home vector toward (ux, uy), scaled to that norm; straight ahead when no direction is given.
   void SeeNode(uint32_t node, int matches, double error, double ux = 0, double uy = 0) {
     in.visual.node = node;
     in.visual.positive_matches = matches;
     in.visual.match_ratio = 0.6f;
     in.visual.homing_error = static_cast<float>(error);
-    in.visual.home_vx = static_cast<float>(ux);
-    in.visual.home_vy = static_cast<float>(uy);
+    const double n = std::hypot(ux, uy);
+    const double dx = n > 0 ? ux / n : 1.0, dy = n > 0 ? uy / n : 0.0;
+    in.visual.home_vx = static_cast<float>(error * dx);
+    in.visual.home_vy = static_cast<float>(error * dy);
   }
   void ToPoseStabilization() {
     ToGeneralPositioning();

@@ -77,6 +77,7 @@ TEST(PhasesTest, GeneralPositioningHeadsToTarget) {
 // until a stereo frame has looked where it is going, and meanwhile points the head there.
 TEST(PhasesTest, GeneralPositioningLooksBeforeItDrivesOff) {
   Harness h;
+  h.p.look_sides_rad = 0;    // the look along the arc alone (the sides: the test below)
   h.ToGeneralPositioning();  // facing the target (2, 0), standing
   h.in.obstacles.view_known = true;
   h.in.obstacles.view_half_angle_rad = 0.57;
@@ -94,11 +95,65 @@ TEST(PhasesTest, GeneralPositioningLooksBeforeItDrivesOff) {
   // Off: drives at once.
   Harness off;
   off.p.look_before_start_rad = 0;
+  off.p.look_sides_rad = 0;
   off.ToGeneralPositioning();
   off.in.obstacles.view_known = true;
   off.in.obstacles.view_heading_rad = 1.0;
   off.Steps(10);
   EXPECT_GT(off.out.wheels.v_mps, 0);
+}
+
+// Standing, the robot does not drive off before fresh frames have looked to its right and then
+// its left (someone may have come up beside it meanwhile), pointing the head there, then along
+// the arc. A turn since a look, or a look older than look_sides_max_age_s, does not count.
+TEST(PhasesTest, GeneralPositioningLooksToBothSidesBeforeItDrivesOff) {
+  Harness h;
+  h.ToGeneralPositioning();  // facing the target (2, 0), standing
+  ASSERT_GT(h.p.look_sides_rad, 0);
+  h.in.obstacles.view_known = true;
+  h.in.obstacles.view_half_angle_rad = 0.78;
+  h.in.obstacles.view_heading_rad = 0.0;  // looking ahead
+  h.Step();
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_NEAR(h.out.pan_target_rad, -h.p.look_sides_rad, 1e-9);  // right first
+  h.in.obstacles.view_heading_rad = -h.p.look_sides_rad;
+  h.Step();
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_NEAR(h.out.pan_target_rad, h.p.look_sides_rad, 1e-9);  // then left
+  h.in.obstacles.view_heading_rad = h.p.look_sides_rad;
+  h.Step();
+  EXPECT_EQ(h.out.wheels.v_mps, 0);
+  EXPECT_NEAR(h.out.pan_target_rad, 0.0, 0.05);  // then along the arc
+  h.in.obstacles.view_heading_rad = 0.0;
+  h.Steps(10);
+  EXPECT_GT(h.out.wheels.v_mps, 0);
+
+  // In general positioning, standing: a frame looks right, then one looks left (head stays there).
+  auto looked_right_then_left = [](Harness& x) {
+    x.ToGeneralPositioning();
+    x.in.obstacles.view_known = true;
+    x.in.obstacles.view_half_angle_rad = 0.78;
+    x.in.obstacles.view_heading_rad = -x.p.look_sides_rad;
+    x.Step();
+    x.in.obstacles.view_heading_rad = x.p.look_sides_rad;
+    x.Step();
+  };
+  // A look that went stale before the start: it looks that way again. (The head stays left,
+  // so the look along the arc never comes and the look right ages.)
+  Harness late;
+  looked_right_then_left(late);
+  late.Steps(static_cast<int>(late.p.look_sides_max_age_s / Harness::kDt) + 1);
+  EXPECT_EQ(late.out.wheels.v_mps, 0);
+  EXPECT_NEAR(late.out.pan_target_rad, -late.p.look_sides_rad, 1e-9);
+
+  // A turn after the looks: those sides are elsewhere now.
+  Harness turned;
+  looked_right_then_left(turned);
+  turned.in.odom.pose.theta_rad = 0.5;  // (target (2, 0) still ahead enough to drive)
+  turned.in.obstacles.view_heading_rad = 0.5;
+  turned.Step();
+  EXPECT_EQ(turned.out.wheels.v_mps, 0);
+  EXPECT_NEAR(turned.out.pan_target_rad, -turned.p.look_sides_rad, 1e-9);
 }
 
 TEST(PhasesTest, LeavingGeneralPositioning) {
@@ -463,7 +518,7 @@ TEST(PhasesTest, GeneralPositioningWithStaleGridHolds) {
 TEST(PhasesTest, PoseStabilizationAppliesEq4) {
   Harness h;
   h.ToPoseStabilization();
-  h.SeeNode(2, 80, 0.5, 0.2, 0.2);  // home vector 45 deg to the left
+  h.SeeNode(2, 80, std::hypot(0.2, 0.2), 0.2, 0.2);  // home vector 45 deg to the left
   h.Steps(50);
   EXPECT_GT(h.out.wheels.v_mps, 0);
   EXPECT_GT(h.out.wheels.w_radps, 0);
@@ -587,6 +642,34 @@ TEST(PhasesTest, HomingSettlesOnTheMeanErrorOfTheLastFrames) {
   EXPECT_FALSE(f.s.settled);
   f.Step();
   EXPECT_TRUE(f.s.settled);
+}
+
+// At a node seen through few features the home vector's direction is noise: each frame points
+// elsewhere with a norm of ~2.5x the enter threshold, while the robot stands on the node and Eq. 4
+// turns it to and fro. The mean of the frames' vectors (in the odometry frame, so the turning
+// does not matter) is small, and the robot settles; the mean of their norms never is (the
+// apartment's node 14, Params::homing_done_average_vectors).
+TEST(PhasesTest, NoisyHomeVectorsAtTheNodeSettleOnTheirMean) {
+  for (const bool vectors : {true, false}) {
+    SCOPED_TRACE(vectors ? "mean vector" : "mean of norms");
+    Harness h;
+    h.p.homing_done_average_frames = 6;
+    h.p.homing_done_average_vectors = vectors;
+    h.ToPoseStabilization();
+    const double e = 2.5 * h.p.homing_done_enter_error;
+    bool settled = false;
+    for (int frame = 0; frame < 60 && !settled; ++frame) {
+      // Each frame (one per step here) points the golden angle on from the last in the odometry
+      // frame, and the robot has turned in place since.
+      const double world_dir = frame * 2.39996;
+      const double robot_dir = world_dir - h.in.odom.pose.theta_rad;
+      h.SeeNode(2, 80, e, std::cos(robot_dir), std::sin(robot_dir));
+      h.Step();
+      settled = h.s.settled;
+      h.in.odom.pose.theta_rad += 0.2;
+    }
+    EXPECT_EQ(settled, vectors);
+  }
 }
 
 // Near the goal Eq. 4 crawls; homing_min_speed_mps raises the forward speed to a floor, scaled
