@@ -238,7 +238,10 @@ struct Params {
   // (apartment seed 1 at t = 2995.3 s, hall seed 1 at 638.5 s) a walker walked through the
   // standing robot from behind and stopped beside it, 70-74 deg off the heading, outside the
   // +-45 deg view, and the robot drove off and clipped them: the only robot-caused contacts of
-  // the first 50-60 targets. With 0.8 rad the +-45 deg view reaches +-91 deg. 0: off.
+  // the first 50-60 targets. With 0.8 rad the +-45 deg view reaches +-91 deg. Only frames taken
+  // in this phase count: a look taken while homing (its pan follows Eq. 4's turns) is older than
+  // the stop. Suspected in the hall, seed 1, t = 2232.1 s: the robot drove off 1.1 s after
+  // homing and touched a person at -58 deg whom the grid had never held. 0: off.
   double look_sides_rad = 0.8;
   double look_sides_max_age_s = 2.0;
   // Near field, as a collision monitor's slow-down zone: in GENERAL_POSITIONING the forward

@@ -919,8 +919,10 @@ Twist Stepper::ConstrainByGrid(Twist t) {
     for (const Side& side :
          {Side{s().looked_right, s().looked_right_heading_rad, -p_.look_sides_rad},
           Side{s().looked_left, s().looked_left_heading_rad, p_.look_sides_rad}}) {
-      // Too old, or the robot has turned since (that side is elsewhere now).
-      if (side.looked.count() == 0 || ToSeconds(now_ - side.looked) > p_.look_sides_max_age_s ||
+      // From before this phase began (a look while homing or aligning is no look after the stop),
+      // too old, or the robot has turned since (that side is elsewhere now).
+      if (side.looked.count() == 0 || side.looked < s().phase_since ||
+          ToSeconds(now_ - side.looked) > p_.look_sides_max_age_s ||
           std::fabs(WrapAngle(in_.odom.pose.theta_rad - side.heading_rad)) >
               std::max(p_.look_before_start_rad, 0.1)) {
         look_pan_rad_ = side.pan_rad;

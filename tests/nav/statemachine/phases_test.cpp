@@ -146,6 +146,18 @@ TEST(PhasesTest, GeneralPositioningLooksToBothSidesBeforeItDrivesOff) {
   EXPECT_EQ(late.out.wheels.v_mps, 0);
   EXPECT_NEAR(late.out.pan_target_rad, -late.p.look_sides_rad, 1e-9);
 
+  // Looks from before this phase began (homing's, say) are no looks after the stop.
+  Harness before;
+  before.ToGeneralPositioning();
+  before.in.obstacles.view_known = true;
+  before.in.obstacles.view_half_angle_rad = 0.78;
+  before.s.looked_right = before.s.looked_left = before.s.phase_since - FromSeconds(0.02);
+  before.s.looked_right_heading_rad = before.s.looked_left_heading_rad =
+      before.in.odom.pose.theta_rad;
+  before.Step();
+  EXPECT_EQ(before.out.wheels.v_mps, 0);
+  EXPECT_NEAR(before.out.pan_target_rad, -before.p.look_sides_rad, 1e-9);
+
   // A turn after the looks: those sides are elsewhere now.
   Harness turned;
   looked_right_then_left(turned);
