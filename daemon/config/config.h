@@ -122,14 +122,14 @@ struct NavConfig {
   double obstacle_follow_s = 6.0;  // contour following, then head to the target again
   double obstacle_leash_m = 0.7;   // ... or once it leads this far off the approach's line (0: off)
   double obstacle_stop_distance_m = 0.35;
-  double homing_error_enter = 0.05;    // pose stabilization ends below this image error ...
-  double homing_error_exit = 0.08;     // ... and resumes above this (hysteresis)
-  double homing_error_refine = 0.0;    // a goal settles at once only below this (0: off) ...
-  double homing_refine_s = 4.0;        // ... and below enter after homing on this long
-  int homing_average_frames = 3;       // settling decided on the mean error of this many frames
-  bool homing_average_vectors = true;  // ... the norm of their mean home vector (sm::Params)
-                                       // (at most kMaxHomingAverageFrames)
-  double homing_fail_s = 5.0;          // too few matches for this long: relocalize and replan
+  double homing_error_enter = 0.05;     // pose stabilization ends below this image error ...
+  double homing_error_exit = 0.08;      // ... and resumes above this (hysteresis)
+  double homing_error_refine = 0.0;     // a goal settles at once only below this (0: off) ...
+  double homing_refine_s = 4.0;         // ... and below enter after homing on this long
+  int homing_average_frames = 3;        // settling decided on the mean error of this many frames
+  bool homing_average_vectors = false;  // true: the norm of their mean home vector (sm::Params)
+                                        // (at most kMaxHomingAverageFrames)
+  double homing_fail_s = 5.0;           // too few matches for this long: relocalize and replan
   int homing_min_matches = 12;
   // A stop whose view stayed below homing_min_matches but at or above this, with a small image
   // error, is reached where trusted odometry puts the robot within homing_weak_view_odometry_m

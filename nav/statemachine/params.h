@@ -102,16 +102,18 @@ struct Params {
   // errors 0.028, 0.027, then one frame 0.003 (below refine_error), settled 6.9 cm short; the
   // frames after it were 0.014 and 0.030. 1: the current frame alone.
   int homing_done_average_frames = 3;
-  // ... and that mean is the norm of the frames' mean home vector (each turned into the odometry
+  // true: that mean is the norm of the frames' mean home vector (each turned into the odometry
   // frame by the heading it was seen at), not the mean of their norms. A norm is never below
   // zero, so noise raises the mean of norms by about its own size wherever the robot stands,
   // while noise in the vectors averages out. Apartment roam, session 17, seed 1, target 35: at
-  // the poor bedroom node 14 (20 matches at teaching) the robot stood within 6 cm of it and turned
-  // 3438 degrees in 160 s; the mean of three norms was never low enough to settle and the target
-  // timed out 1.9 cm off. Offline on that trace, the same thresholds on the mean vector settle
-  // after 13 s.
-  // false: the mean of the norms.
-  bool homing_done_average_vectors = true;
+  // the poor bedroom node 14 (20 matches at teaching) the robot stood within 6 cm of it and
+  // turned 3438 degrees in 160 s; the mean of three norms was never low enough to settle and the
+  // target timed out 1.9 cm off. With true that target was reached (4.8 cm off), but over 200
+  // targets (session 18, apartment seed 1) the mean vector also settled where the view is noisy
+  // and the robot was not there: 8 arrivals more than 5 cm off (2 with false), p95 4.8 cm (3.2),
+  // and one stop 12.2 cm off node 13. Being conservative is what makes the mean of norms
+  // precise, so it stays the default; node 14 needs more frames, not a kinder estimate.
+  bool homing_done_average_vectors = false;
   // Eq. 4's speed is proportional to the error, so near the goal it crawls (0.6 mm/s per 0.001
   // of error with the roam's gain): the refinement's bounded time then covers a centimetre or
   // two, and real drives have a dead band there. Below this the forward speed is raised to it

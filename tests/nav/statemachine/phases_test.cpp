@@ -660,7 +660,7 @@ TEST(PhasesTest, HomingSettlesOnTheMeanErrorOfTheLastFrames) {
 // elsewhere with a norm of ~2.5x the enter threshold, while the robot stands on the node and Eq. 4
 // turns it to and fro. The mean of the frames' vectors (in the odometry frame, so the turning
 // does not matter) is small, and the robot settles; the mean of their norms never is (the
-// apartment's node 14, Params::homing_done_average_vectors).
+// apartment's node 14, Params::homing_done_average_vectors, off by default).
 TEST(PhasesTest, NoisyHomeVectorsAtTheNodeSettleOnTheirMean) {
   for (const bool vectors : {true, false}) {
     SCOPED_TRACE(vectors ? "mean vector" : "mean of norms");
