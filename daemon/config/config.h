@@ -127,8 +127,8 @@ struct NavConfig {
   double homing_error_refine = 0.0;     // a goal settles at once only below this (0: off) ...
   double homing_refine_s = 4.0;         // ... and below enter after homing on this long
   int homing_average_frames = 3;        // settling decided on the mean error of this many frames
-  bool homing_average_vectors = false;  // true: the norm of their mean home vector (sm::Params)
-                                        // (at most kMaxHomingAverageFrames)
+                                        // (at most kMaxHomingAverageFrames) ...
+  bool homing_average_vectors = false;  // ... true: the norm of their mean home vector (sm::Params)
   double homing_fail_s = 5.0;           // too few matches for this long: relocalize and replan
   int homing_min_matches = 12;
   // A stop whose view stayed below homing_min_matches but at or above this, with a small image

@@ -81,6 +81,7 @@ max_speed_mps = 0.25
 obstacle_wait_s = 0
 obstacle_leash_m = 1.2
 homing_average_frames = 5
+homing_average_vectors = true
 homing_min_speed_mps = 0.03
 homing_weak_view_min_matches = 6
 homing_weak_view_odometry_m = 0.2
@@ -95,6 +96,7 @@ homing_weak_view_odometry_m = 0.2
   EXPECT_DOUBLE_EQ(c->nav.obstacle_wait_s, 0.0);  // 0: go round at once
   EXPECT_DOUBLE_EQ(c->nav.obstacle_leash_m, 1.2);
   EXPECT_EQ(c->nav.homing_average_frames, 5);
+  EXPECT_TRUE(c->nav.homing_average_vectors);
   EXPECT_DOUBLE_EQ(c->nav.homing_min_speed_mps, 0.03);
   EXPECT_EQ(c->nav.homing_weak_view_min_matches, 6);
   EXPECT_DOUBLE_EQ(c->nav.homing_weak_view_odometry_m, 0.2);
