@@ -55,13 +55,12 @@ Status DisparityComputer::Compute(const cv::Mat& left, const cv::Mat& right, cv:
   if (!to_gray(left, gray_l_) || !to_gray(right, gray_r_)) {
     return Status::Invalid("stereo: images must be GRAY8 or BGR8");
   }
-  if (!params_.recover_left_band) {
-    sgbm_->compute(gray_l_, gray_r_, raw_);
-    // SGBM gives 16 x disparity in CV_16S; invalid pixels are (min_disparity - 1) * 16.
-    raw_.convertTo(out, CV_32F, 1.0 / 16.0);
-    return Status::Ok();
-  }
-  const int pad = std::max(0, params_.min_disparity_px) + params_.num_disparities_px;
+  // SGBM gives 16 x disparity in CV_16S; invalid pixels are (min_disparity - 1) * 16. With the
+  // left band recovered (DisparityParams), both images are padded by the band and the result
+  // cropped back; pad 0 is SGBM as OpenCV runs it.
+  const int pad = params_.recover_left_band
+                      ? std::max(0, params_.min_disparity_px) + params_.num_disparities_px
+                      : 0;
   cv::copyMakeBorder(gray_l_, padded_l_, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
   cv::copyMakeBorder(gray_r_, padded_r_, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
   sgbm_->compute(padded_l_, padded_r_, raw_);
