@@ -7,8 +7,6 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include <algorithm>
-
 #include "drivers/sim/stereo_renderer.h"
 #include "nav/obstacle/stereo_geometry.h"
 #include "nav/obstacle/stereo_obstacles.h"
@@ -52,7 +50,7 @@ inline void SimDisparityAsSgbm(const cv::Mat& left_depth_m, double fx_times_base
                                const obstacle::DisparityParams& sgbm, cv::Mat& disparity_px) {
   disparity_px.create(left_depth_m.rows, left_depth_m.cols, CV_32F);
   const float fb = static_cast<float>(fx_times_baseline);
-  const int band = std::max(0, sgbm.min_disparity_px) + sgbm.num_disparities_px;
+  const int band = sgbm.left_band_px();
   for (int y = 0; y < left_depth_m.rows; ++y) {
     const float* z = left_depth_m.ptr<float>(y);
     float* d = disparity_px.ptr<float>(y);

@@ -58,9 +58,7 @@ Status DisparityComputer::Compute(const cv::Mat& left, const cv::Mat& right, cv:
   // SGBM gives 16 x disparity in CV_16S; invalid pixels are (min_disparity - 1) * 16. With the
   // left band recovered (DisparityParams), both images are padded by the band and the result
   // cropped back; pad 0 is SGBM as OpenCV runs it.
-  const int pad = params_.recover_left_band
-                      ? std::max(0, params_.min_disparity_px) + params_.num_disparities_px
-                      : 0;
+  const int pad = params_.recover_left_band ? params_.left_band_px() : 0;
   cv::copyMakeBorder(gray_l_, padded_l_, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
   cv::copyMakeBorder(gray_r_, padded_r_, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
   sgbm_->compute(padded_l_, padded_r_, raw_);

@@ -37,6 +37,10 @@ struct DisparityParams {
   // image) and anything larger, a match into the black, is dropped. On the robot's 320 px pair
   // this widens the view on the left from +31 to +41 degrees at 1 m (+37 at 0.5 m).
   bool recover_left_band = true;
+  // The band's width: the left columns SGBM alone leaves empty (min + num disparities).
+  int left_band_px() const {
+    return (min_disparity_px > 0 ? min_disparity_px : 0) + num_disparities_px;
+  }
   Status Validate() const;
 };
 
