@@ -197,8 +197,11 @@ int RunRoam(const std::vector<std::string>& argv) {
   j["collisions_static"] = m.robot().collisions();
   j["collisions_people"] = m.robot().people_contacts();
   j["people_walked_into_robot"] = m.robot().people_touches();
-  // The pre-session-11 count: every person contact with the robot moving toward the person at
-  // 5 cm/s or more, whoever closed the gap (RoamRobot::RobotCaused has the rule above).
+  // For comparison with earlier runs: sessions 11-18's rule, from the velocities at the moment
+  // of overlap only (RoamRobot::RobotCausedInstant), and the pre-session-11 count, every person
+  // contact with the robot moving toward the person at 5 cm/s or more, whoever closed the gap.
+  // collisions_people above uses RoamRobot::RobotCaused.
+  j["collisions_people_instant_rule"] = m.robot().people_contacts_instant();
   j["people_contacts_robot_moving"] = m.robot().people_contacts_moving();
   j["final_error_cm_p95"] = Percentile(err_cm, 0.95);
   j["final_error_cm_p50"] = Percentile(err_cm, 0.5);

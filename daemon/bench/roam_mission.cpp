@@ -401,14 +401,28 @@ void RoamMission::Cycle() {
     const RoamRobot::Contact& c = robot_->contacts()[contacts_logged_++];
     if (!log) continue;
     const std::string p = PhaseLabel(state_);
-    char line[260];
-    std::snprintf(
-        line, sizeof line,
-        "  CONTACT with %s at %.2f s, robot at (%.2f, %.2f) %.2f m/s (%.2f m/s toward), person "
-        "at %.0f deg closing %.2f m/s, %d grid cells there, head at %.0f deg, %s%s",
-        c.person ? "a person" : "a wall/box", c.t_s, c.x_m, c.y_m, c.robot_speed_mps, c.toward_mps,
-        c.bearing_rad * 180 / M_PI, c.person_toward_mps, c.grid_cells, c.pan_rad * 180 / M_PI,
-        p.c_str(), c.robot_caused ? "" : " (walked into the robot)");
+    char line[400];
+    if (!c.person) {
+      std::snprintf(line, sizeof line,
+                    "  CONTACT with a wall/box at %.2f s, robot at (%.2f, %.2f) %.2f m/s, %s",
+                    c.t_s, c.x_m, c.y_m, c.robot_speed_mps, p.c_str());
+    } else {
+      // The window's shares say who closed the gap (RoamRobot::RobotCaused); the instant rule's
+      // verdict is shown when it differs.
+      std::snprintf(
+          line, sizeof line,
+          "  CONTACT with a person at %.2f s, robot at (%.2f, %.2f) %.2f m/s (%.2f m/s toward), "
+          "person at %.0f deg closing %.2f m/s (1 s before at %.0f deg; gap closed by robot %.2f "
+          "m, person %.2f m), %d grid cells there, head at %.0f deg, %s%s%s",
+          c.t_s, c.x_m, c.y_m, c.robot_speed_mps, c.toward_mps, c.bearing_rad * 180 / M_PI,
+          c.person_toward_mps, c.bearing_before_rad * 180 / M_PI, c.closed.robot_m,
+          c.closed.person_m, c.grid_cells, c.pan_rad * 180 / M_PI, p.c_str(),
+          c.robot_caused ? "" : " (walked into the robot)",
+          c.robot_caused == c.robot_caused_instant
+              ? ""
+              : (c.robot_caused_instant ? " [the instant rule: robot-caused]"
+                                        : " [the instant rule: walked into the robot]"));
+    }
     log(line);
   }
   if (robot_->sim_seconds() >= next_traj_s_) {

@@ -148,8 +148,13 @@ void RoamRobot::IntegratePose() {
   if (c_next < r && c_next < c_now) {
     if (!in_contact_) {
       ++collisions_;
-      contacts_.push_back(
-          {sim_seconds(), false, pose_.x_m, pose_.y_m, ds / dt, ds / dt, 0, 0, true});
+      Contact c;
+      c.t_s = sim_seconds();
+      c.x_m = pose_.x_m;
+      c.y_m = pose_.y_m;
+      c.robot_speed_mps = c.toward_mps = ds / dt;
+      c.robot_caused = c.robot_caused_instant = true;
+      contacts_.push_back(c);
     }
     in_contact_ = true;
     next.x_m = pose_.x_m;
@@ -159,13 +164,18 @@ void RoamRobot::IntegratePose() {
   }
   pose_ = next;
   // People: a contact starts when a person's disc first overlaps the robot's, whichever of the
-  // two moved, and is judged by the motion at that moment (RobotCaused). (Until session 11 a
-  // contact started only once the robot moved toward the person, so a walker who walked into the
-  // robot from the side or behind was counted when the robot, or the walker, came out in front.)
+  // two moved, and is judged by the motion at that moment and over the last kJudgeWindowS
+  // (RobotCaused). (Until session 11 a contact started only once the robot moved toward the
+  // person, so a walker who walked into the robot from the side or behind was counted when the
+  // robot, or the walker, came out in front.)
   if (++ticks_ % 10 == 0) {
+    const double now = sim_seconds();
+    track_.emplace_back(now, pose_);
+    while (track_.size() > 2 && track_[1].first <= now - kJudgeWindowS) track_.pop_front();
     const double reach = r + world_.people.radius_m;
     std::vector<int> touching;
     std::vector<sim::PersonState> before;  // 0.1 s ago, for the walkers' own velocity
+    std::vector<sim::PersonState> window;  // at the start of the judging window
     for (const sim::PersonState& p : AllPeople()) {
       const double dx = p.position.x - pose_.x_m, dy = p.position.y - pose_.y_m;
       const double d = std::hypot(dx, dy);
@@ -180,27 +190,63 @@ void RoamRobot::IntegratePose() {
       const double toward_mps =
           (ds / dt) * (ux * std::cos(pose_.heading_rad) + uy * std::sin(pose_.heading_rad));
       double person_toward_mps = 0;
-      if (before.empty()) before = people_.At(std::max(0.0, sim_seconds() - 0.1));
+      if (before.empty()) before = people_.At(std::max(0.0, now - 0.1));
       for (const sim::PersonState& q : before) {
         if (q.id != p.id) continue;
         person_toward_mps =
             -((p.position.x - q.position.x) * ux + (p.position.y - q.position.y) * uy) / 0.1;
       }
+      // Who closed the gap over the window: the robot's pose then (the newest tracked that is at
+      // least kJudgeWindowS old, or the oldest early in a run) and the person's place then
+      // (people standing by a fault stand still).
+      const auto& [t0, r0] = track_.front();
+      if (window.empty()) window = people_.At(t0);
+      sim::Vec2 p0 = p.position;
+      for (const sim::PersonState& q : window) {
+        if (q.id == p.id) p0 = q.position;
+      }
+      const GapClosed closed =
+          GapClosedBy({r0.x_m, r0.y_m}, {pose_.x_m, pose_.y_m}, p0, p.position);
       const double bearing_rad = std::remainder(std::atan2(uy, ux) - pose_.heading_rad, 2 * M_PI);
-      const bool robot_caused = RobotCaused(toward_mps, person_toward_mps, bearing_rad);
+      const double bearing_before_rad =
+          std::remainder(std::atan2(p0.y - r0.y_m, p0.x - r0.x_m) - r0.heading_rad, 2 * M_PI);
+      const bool robot_caused = RobotCaused(toward_mps, closed, bearing_rad);
+      const bool instant = RobotCausedInstant(toward_mps, person_toward_mps, bearing_rad);
       if (robot_caused) {
         ++people_contacts_;
       } else {
         ++people_touches_;
       }
+      if (instant) ++people_contacts_instant_;
       if (toward_mps >= kRobotCausedMps) ++people_contacts_moving_;
-      contacts_.push_back({sim_seconds(), true, pose_.x_m, pose_.y_m, ds / dt, toward_mps,
-                           person_toward_mps, bearing_rad, robot_caused,
-                           GridCellsNear(p.position, world_.people.radius_m + 0.05),
-                           last_pan_rad_});
+      Contact c;
+      c.t_s = now;
+      c.person = true;
+      c.x_m = pose_.x_m;
+      c.y_m = pose_.y_m;
+      c.robot_speed_mps = ds / dt;
+      c.toward_mps = toward_mps;
+      c.person_toward_mps = person_toward_mps;
+      c.bearing_rad = bearing_rad;
+      c.robot_caused = robot_caused;
+      c.grid_cells = GridCellsNear(p.position, world_.people.radius_m + 0.05);
+      c.pan_rad = last_pan_rad_;
+      c.robot_caused_instant = instant;
+      c.closed = closed;
+      c.bearing_before_rad = bearing_before_rad;
+      contacts_.push_back(c);
     }
     touching_ids_ = std::move(touching);
   }
+}
+
+RoamRobot::GapClosed RoamRobot::GapClosedBy(sim::Vec2 r0, sim::Vec2 r1, sim::Vec2 p0,
+                                            sim::Vec2 p1) {
+  const auto dist = [](sim::Vec2 a, sim::Vec2 b) { return std::hypot(b.x - a.x, b.y - a.y); };
+  GapClosed g;
+  g.robot_m = 0.5 * ((dist(r0, p0) - dist(r1, p0)) + (dist(r0, p1) - dist(r1, p1)));
+  g.person_m = 0.5 * ((dist(r0, p0) - dist(r0, p1)) + (dist(r1, p0) - dist(r1, p1)));
+  return g;
 }
 
 Result<FeatureSet> RoamRobot::CaptureFeatures(cv::Mat* panorama) {

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <cmath>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -74,17 +75,43 @@ class RoamRobot {
   std::vector<sim::PersonState> people() { return people_.At(sim_seconds()); }
   // Static (walls, boxes) and people collisions the robot drove into since the start. A
   // contact with a person starts when the two discs first overlap, whichever moved. The walkers
-  // are blind (their schedules ignore the robot), so who caused it is decided from the motion at
-  // that moment: the robot did when it was moving toward the person at kRobotCausedMps or more
+  // are blind (their schedules ignore the robot), so who caused it is decided from the motion:
+  // the robot did when it was moving toward the person at kRobotCausedMps or more at that moment
   // and either the person was ahead (within kAheadRad of the heading, where the stereo head
-  // looks and the robot must stop) or the robot closed the gap at least as fast as the person
-  // did. A walker who came in from the side or from behind faster than the robot approached, or
-  // walked into a standing or creeping robot (homing settles at a few mm/s), is counted apart,
-  // in people_touches(). people_contacts_moving() applies the rule used before session 11: the
-  // robot moving toward the person at kRobotCausedMps, whoever closed the gap.
+  // looks and the robot must stop) or, over the last kJudgeWindowS, the robot's own motion
+  // closed at least as much of the gap as the person's did (GapClosedBy). A walker who came in
+  // from the side or from behind, or walked into a standing or creeping robot (homing settles
+  // at a few mm/s), is counted apart, in people_touches().
+  //
+  // Why a window and not the velocities at the moment of overlap (the rule of sessions 11-18,
+  // still counted in people_contacts_instant()): a walker who overtakes the robot and cuts in
+  // beside it, or crosses its path diagonally from behind, moves almost tangentially when the
+  // discs meet, or has just stopped there, so at that moment the robot's radial speed is the
+  // larger and the instant rule blamed the robot. Five of the 7 contacts of session 18's roams
+  // that it blamed on the robot were such walkers (the walkers' schedules replayed, the robot's
+  // path from the log): 1 s before, each was 85-110 deg off the heading, beside or behind, and
+  // closed 0.2-0.4 m of the gap while the robot closed under 0.1 m or opened it. The other two
+  // walked through the standing robot and stopped just clear of it, and the robot drove off
+  // into them: those stay the robot's (the side look before driving off answers them).
+  // people_contacts_moving() applies the rule used before session 11: the robot moving toward
+  // the person at kRobotCausedMps, whoever closed the gap.
   static constexpr double kRobotCausedMps = 0.05;
   static constexpr double kAheadRad = 30.0 * M_PI / 180.0;
-  static bool RobotCaused(double robot_toward_mps, double person_toward_mps, double bearing_rad) {
+  static constexpr double kJudgeWindowS = 1.0;
+  // How much of the gap between the robot and a person each one's motion closed, from (r0, p0)
+  // to (r1, p1): the change in distance split symmetrically (the mean over both orders of
+  // applying the two motions), so robot_m + person_m = |p0 - r0| - |p1 - r1|. Negative: opened.
+  struct GapClosed {
+    double robot_m = 0, person_m = 0;
+  };
+  static GapClosed GapClosedBy(sim::Vec2 r0, sim::Vec2 r1, sim::Vec2 p0, sim::Vec2 p1);
+  static bool RobotCaused(double robot_toward_mps, const GapClosed& closed, double bearing_rad) {
+    return robot_toward_mps >= kRobotCausedMps &&
+           (std::fabs(bearing_rad) <= kAheadRad || closed.robot_m >= closed.person_m);
+  }
+  // The rule of sessions 11-18, from the velocities at the moment of overlap.
+  static bool RobotCausedInstant(double robot_toward_mps, double person_toward_mps,
+                                 double bearing_rad) {
     return robot_toward_mps >= kRobotCausedMps &&
            (std::fabs(bearing_rad) <= kAheadRad || robot_toward_mps >= person_toward_mps);
   }
@@ -92,6 +119,7 @@ class RoamRobot {
   int people_contacts() const { return people_contacts_; }
   int people_touches() const { return people_touches_; }
   int people_contacts_moving() const { return people_contacts_moving_; }
+  int people_contacts_instant() const { return people_contacts_instant_; }
   // Each counted contact, for the log (why it happened matters more than how many).
   struct Contact {
     double t_s = 0;
@@ -106,6 +134,9 @@ class RoamRobot {
     // (the grid's odometry frame, placed through the robot's own pose) and the head's last pan.
     int grid_cells = 0;
     double pan_rad = 0;
+    bool robot_caused_instant = false;  // RobotCausedInstant()
+    GapClosed closed;                   // over the last kJudgeWindowS
+    double bearing_before_rad = 0;      // the person's bearing kJudgeWindowS earlier
   };
   const std::vector<Contact>& contacts() const { return contacts_; }
 
@@ -176,6 +207,9 @@ class RoamRobot {
   double last_ground_l_ = 0, last_ground_r_ = 0;
   double true_v_ = 0, true_w_ = 0;
   int collisions_ = 0, people_contacts_ = 0, people_touches_ = 0, people_contacts_moving_ = 0;
+  int people_contacts_instant_ = 0;
+  // The true pose at each contact check, kJudgeWindowS and a little more (RobotCaused).
+  std::deque<std::pair<double, sim::Pose2D>> track_;
   std::vector<Contact> contacts_;
   bool in_contact_ = false;
   std::vector<int> touching_ids_;  // people whose disc overlaps the robot's (contact counted)
