@@ -650,17 +650,25 @@ void Stepper::HomingFailed(const Target& t, bool approach_stalled) {
 }
 
 bool Stepper::WeakViewArrival(const Target& t) const {
-  // Only a stop (a pass-through node's failure is passed on odometry anyway), never while
-  // confirming a localization (the map pose is not the robot's there), and not onto a node a
-  // localization just pinned the robot to from wherever it stood.
+  // Only a stop (a pass-through node's failure is passed on odometry anyway), and never while
+  // confirming a localization (the map pose is not the robot's there).
   const State& st = out_.state;
   if (p_.homing_weak_view_min_matches <= 0 || t.pass_through || st.confirm_node != kNoNode ||
-      t.node == st.localized_node || !OdometryTrusted())
+      !OdometryTrusted())
     return false;
   const int frames = p_.homing_done_average_frames;
   if (st.weak_frames < frames) return false;
-  if (ErrorOfNewestFrames(st, frames, p_.homing_done_average_vectors) > p_.homing_done_exit_error)
-    return false;
+  // Onto the node a localization pinned the robot to, from wherever it stood, odometry's check
+  // below says nothing (it is on the node by construction): the view's own error is the only
+  // measure, so it must be down to the settling threshold, not the looser exit one. Why: at the
+  // apartment's bare bedroom node 15 (17 matches at teaching, 7-19 on the spot; session 19, seed
+  // 1, target 189) the robot stood on the node, 2-3 cm off, with the view's error 0.004-0.06; a
+  // localization there accepted node 15, and from then on the weak view was refused, homing
+  // failed again and again, and the target timed out with the robot on it. (With this rule the
+  // weak view was taken there, but too late for that target's time budget.)
+  const double limit =
+      t.node == st.localized_node ? p_.homing_done_enter_error : p_.homing_done_exit_error;
+  if (ErrorOfNewestFrames(st, frames, p_.homing_done_average_vectors) > limit) return false;
   const Pose2 m = Map();
   return std::hypot(t.pose.x_m - m.x_m, t.pose.y_m - m.y_m) <= p_.homing_weak_view_odometry_m;
 }

@@ -1034,6 +1034,36 @@ TEST(PhasesTest, AWeakViewIsNoArrivalWithoutEveryCondition) {
   EXPECT_NE(h.LastEvent(Event::kHomingFailed), nullptr);
 }
 
+// On the node a localization pinned the robot to, odometry cannot confirm anything (the pin put
+// it there), so a weak view is an arrival only on an error down to the settling threshold;
+// elsewhere the looser exit threshold with odometry's check holds, as before.
+TEST(PhasesTest, AWeakViewOnTheNodeALocalizationPinnedNeedsTheSettlingError) {
+  struct Case {
+    const char* what;
+    bool pinned;
+    double error;
+    bool arrives;
+  };
+  const Case cases[] = {
+      {"pinned, settled error", true, 0.02, true},
+      {"pinned, between the settling and exit thresholds", true, 0.08, false},
+      {"not pinned, between the thresholds", false, 0.08, true},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    Harness h;
+    h.p.homing_min_matches = 12;
+    h.p.homing_weak_view_min_matches = 6;
+    h.ToPoseStabilization();
+    h.in.odom.pose = Pose2{1.98, 0.01, 0};
+    if (c.pinned) h.s.localized_node = 2;  // a localization's pin that accepted the goal
+    h.SeeNode(2, 9, c.error);
+    h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+    EXPECT_EQ(h.LastEvent(Event::kWeakViewArrival) != nullptr, c.arrives);
+    EXPECT_EQ(h.LastEvent(Event::kHomingFailed) != nullptr, !c.arrives);
+  }
+}
+
 TEST(PhasesTest, ShortCameraDropoutIsSurvived) {
   Harness h;
   h.ToPoseStabilization();
