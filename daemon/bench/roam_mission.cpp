@@ -92,6 +92,10 @@ sm::Params MissionParams() {
   p.homing_min_matches = 12;
   // The bare bedroom node 15 at night: 8-10 matches with the robot on it (Params).
   p.homing_weak_view_min_matches = 6;
+  // The bare bedroom node 15 by day: 15-33 matches on the node, one frame's error 0.001-0.12,
+  // the mean of three never at 0.02 (Params::homing_plateau_after_s).
+  p.homing_plateau_after_s = 20.0;
+  p.homing_plateau_frames = 10;
   p.final_heading_tolerance_rad = 0.02;
   return p;
 }
@@ -334,6 +338,12 @@ void RoamMission::HandleEffect(const sm::Effect& e) {
       if (log && e.event == sm::Event::kWeakViewArrival) {
         char line[96];
         std::snprintf(line, sizeof line, "    weak view: node %u taken as reached on odometry",
+                      e.node);
+        log(line);
+      }
+      if (log && e.event == sm::Event::kHomingPlateau) {
+        char line[96];
+        std::snprintf(line, sizeof line, "    plateau: node %u settled on the mean of many frames",
                       e.node);
         log(line);
       }

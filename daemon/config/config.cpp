@@ -366,6 +366,8 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   r.Integer("homing_min_matches", &c.homing_min_matches, 1, 100000);
   r.Integer("homing_weak_view_min_matches", &c.homing_weak_view_min_matches, 0, 100000);
   r.Real("homing_weak_view_odometry_m", &c.homing_weak_view_odometry_m, 0.0, 10.0);
+  r.Real("homing_plateau_after_s", &c.homing_plateau_after_s, 0.0, 600.0);
+  r.Integer("homing_plateau_frames", &c.homing_plateau_frames, 2, kMaxHomingAverageFrames);
   r.Real("k_alpha", &c.k_alpha, -100.0, 0.0);
   r.Real("gain_alpha", &c.gain_alpha, 0.0, 100.0, true);
   r.Real("min_waypoint_score", &c.min_waypoint_score, 0.0, 100.0);

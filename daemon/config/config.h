@@ -108,7 +108,7 @@ struct CanConfig {
 
 // The state machine's bound (sm::kMaxHomingAverageFrames; daemon.cpp asserts they agree). Kept
 // here so the config library does not depend on the navigation one.
-inline constexpr int kMaxHomingAverageFrames = 8;
+inline constexpr int kMaxHomingAverageFrames = 16;
 
 struct NavConfig {
   double max_speed_mps = 0.4;
@@ -136,6 +136,11 @@ struct NavConfig {
   // of the node (0: off; sm::Params::homing_weak_view_min_matches says why).
   int homing_weak_view_min_matches = 0;
   double homing_weak_view_odometry_m = 0.15;
+  // A stop that has homed this long without settling is settled when, over the newest
+  // homing_plateau_frames frames, their mean error is within homing_error_exit and their mean
+  // home vector within homing_error_enter (0: off; sm::Params::homing_plateau_after_s says why).
+  double homing_plateau_after_s = 0.0;
+  int homing_plateau_frames = 10;
   double k_alpha = -2.0;            // Eq. 4: v = exp(k_alpha * alpha^2) |v|, k_alpha < 0
   double gain_alpha = 1.2;          // Eq. 4: omega = K_alpha * alpha
   double min_waypoint_score = 0.5;  // entropy score below which a node is a poor waypoint

@@ -330,6 +330,12 @@ void ControlLoop::HandleEffects(const sm::StepOutput& out, const ControlCommand*
                     "map pose is kept from odometry",
                     e.node);
         break;
+      case sm::Event::kHomingPlateau:
+        OMNI_NOTICE(kLog,
+                    "node %u settled on the mean of many frames: one frame's error there stays "
+                    "above the settling threshold (a noisy view)",
+                    e.node);
+        break;
       case sm::Event::kFaultResumed:
         OMNI_NOTICE(kLog, "fault reset: resuming the leg to node %u on odometry", e.node);
         break;

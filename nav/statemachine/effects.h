@@ -51,6 +51,9 @@ enum class Event : uint8_t {
   kLostRecovery,
   // node: a stop taken as reached on a weak view and odometry (Params::homing_weak_view_*)
   kWeakViewArrival,
+  // node: a stop settled on the mean of many frames, one frame's noise staying above the
+  // settling threshold (Params::homing_plateau_*)
+  kHomingPlateau,
   kEffectsOverflow,
 };
 

@@ -157,6 +157,23 @@ struct Params {
   // 0: off, homing fails there.
   int homing_weak_view_min_matches = 0;
   double homing_weak_view_odometry_m = 0.15;
+  // Settling on the mean of many frames where one frame's noise stays above the threshold. At
+  // a stop, once POSE_STABILIZATION has run homing_plateau_after_s without settling, the stop
+  // is also settled when, over the newest homing_plateau_frames frames, every one certifiable:
+  // the mean of their errors is within homing_done_exit_error and the norm of their mean home
+  // vector (each turned into the odometry frame) within homing_done_enter_error. Then it holds
+  // and aligns as after any settle, and odometry's check still applies.
+  // Why: at the apartment's bare bedroom node 15 (17 matches at teaching) the frames' errors
+  // scatter 0.001-0.12 with the robot 1-4 cm off the node, their home vectors point every way,
+  // so the mean of three norms stayed at 0.03-0.04, above the roam's enter threshold 0.02: the
+  // robot spun on the spot and the target timed out 0.7 cm off (session 20's trace of seed 1,
+  // target 76). Over ten frames the mean vector's noise is a third of one frame's, and the
+  // mean of norms bounds how noisy the view is allowed to be. The delay keeps it out of the
+  // normal arrivals: replayed on the trace of 77 targets, after 20 s it would have settled only
+  // within 5.6 cm of a node (node 15), with no delay it would have settled 7.5 cm off node 7.
+  // 0: off (homing_done_average_vectors is the always-on form, and was less precise).
+  double homing_plateau_after_s = 0;
+  int homing_plateau_frames = 10;
   double homing_fail_timeout_s = 5.0;  // lost this long (or camera stale this long): failure
   double homing_timeout_s = 60.0;      // not converged by then: failure
   // Held by the grid this long in all (something where the home vector points): failure.

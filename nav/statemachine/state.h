@@ -13,8 +13,9 @@
 
 namespace omninav::sm {
 
-// The most frames Params::homing_done_average_frames may average (the ring in State).
-inline constexpr int kMaxHomingAverageFrames = 8;
+// The most frames Params::homing_done_average_frames and Params::homing_plateau_frames may
+// average (the ring in State).
+inline constexpr int kMaxHomingAverageFrames = 16;
 
 struct WheelCommand {
   double v_mps = 0;
@@ -102,6 +103,8 @@ struct State {
   float recent_home_x[kMaxHomingAverageFrames] = {};
   float recent_home_y[kMaxHomingAverageFrames] = {};
   int recent_error_count = 0;
+  int certified_frames =
+      0;  // ... the newest of them in a row certifiable (Params::homing_plateau_*)
   Timestamp last_homing_frame{0};
   // The newest stereo frames that looked to the right and to the left (Params::look_sides_rad),
   // and the robot's odometry heading then.

@@ -169,6 +169,7 @@ class Stepper {
     s().converged_cycles = 0;
     s().converged_frames = 0;
     s().recent_error_count = 0;
+    s().certified_frames = 0;
     s().final_align = false;
     s().weak_arrival = false;
     s().weak_frames = 0;
@@ -253,6 +254,9 @@ class Stepper {
   void LegDone(const Target& t, bool pin = true);
   // Whether a stop whose view stayed weak is reached on odometry (Params::homing_weak_view_*).
   bool WeakViewArrival(const Target& t) const;
+  // Whether a stop that has not settled is settled on the mean of many frames
+  // (Params::homing_plateau_*).
+  bool OnPlateau(const Target& t) const;
 
   Twist RunMode();
   Twist RunLocalizing();
@@ -647,6 +651,17 @@ void Stepper::HomingFailed(const Target& t, bool approach_stalled) {
   } else {
     s().fallback_node = trusted ? node : kNoNode;
   }
+}
+
+bool Stepper::OnPlateau(const Target& t) const {
+  const State& st = out_.state;
+  const int n = p_.homing_plateau_frames;
+  if (p_.homing_plateau_after_s <= 0 || t.pass_through ||
+      st.phase_elapsed_s < p_.homing_plateau_after_s || st.certified_frames < n ||
+      st.recent_error_count < n)
+    return false;
+  return ErrorOfNewestFrames(st, n, /*of_mean_vector=*/false) <= p_.homing_done_exit_error &&
+         ErrorOfNewestFrames(st, n, /*of_mean_vector=*/true) <= p_.homing_done_enter_error;
 }
 
 bool Stepper::WeakViewArrival(const Target& t) const {
@@ -1164,6 +1179,7 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   if (weak && !s().weak_arrival) {
     s().hold = fresh ? Reason::kTooFewMatches : Reason::kCameraStale;
     s().lost_s += dt_;
+    s().certified_frames = 0;
     if (fresh && v.stamp != s().last_homing_frame) {
       s().last_homing_frame = v.stamp;
       if (p_.homing_weak_view_min_matches > 0 &&
@@ -1228,6 +1244,7 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   // A weak view steers but does not certify arrival at a stop (Params::homing_done_min_matches).
   // A node the route passes only re-anchors odometry: its homing is not held up by this.
   const bool certifiable = t.pass_through || v.positive_matches >= DoneMinMatches(v);
+  if (new_frame) s().certified_frames = certifiable ? s().certified_frames + 1 : 0;
   bool below = enough_frames && err <= enter;
   if (below && !s().settled && !t.pass_through && p_.homing_done_refine_error > 0 &&
       err > p_.homing_done_refine_error) {
@@ -1235,7 +1252,15 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
     s().refine_s += dt_;
     below = s().refine_s >= p_.homing_done_refine_s;
   }
-  if (below && certifiable) {
+  // The plateau (Params::homing_plateau_after_s): settled on many frames' mean, and held at once,
+  // since its own window already is the evidence the hold would gather.
+  const bool plateau = !s().settled && OnPlateau(t);
+  if (plateau) {
+    Log(Event::kHomingPlateau, Reason::kNone, t.node);
+    s().converged_cycles = p_.homing_done_hold_cycles - 1;
+    s().converged_frames = p_.homing_done_hold_frames - (new_frame ? 1 : 0);
+  }
+  if ((below && certifiable) || plateau) {
     s().settled = true;
   } else if (err > exit || !certifiable) {
     s().settled = false;

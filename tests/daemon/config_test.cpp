@@ -85,6 +85,8 @@ homing_average_vectors = true
 homing_min_speed_mps = 0.03
 homing_weak_view_min_matches = 6
 homing_weak_view_odometry_m = 0.2
+homing_plateau_after_s = 15
+homing_plateau_frames = 12
 )",
                        "t.toml", "/tmp");
   ASSERT_TRUE(c.ok()) << c.status().message();
@@ -100,6 +102,8 @@ homing_weak_view_odometry_m = 0.2
   EXPECT_DOUBLE_EQ(c->nav.homing_min_speed_mps, 0.03);
   EXPECT_EQ(c->nav.homing_weak_view_min_matches, 6);
   EXPECT_DOUBLE_EQ(c->nav.homing_weak_view_odometry_m, 0.2);
+  EXPECT_DOUBLE_EQ(c->nav.homing_plateau_after_s, 15.0);
+  EXPECT_EQ(c->nav.homing_plateau_frames, 12);
 }
 
 struct BadCase {
@@ -140,12 +144,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[nav]\nhoming_error_refine = 0.06\n", "homing_error_refine must be <="},
         BadCase{"[nav]\nobstacle_leash_m = -0.5\n", "[nav] obstacle_leash_m = -0.5"},
         BadCase{"[nav]\nhoming_average_frames = 0\n", "[nav] homing_average_frames = 0"},
-        BadCase{"[nav]\nhoming_average_frames = 9\n", "[nav] homing_average_frames = 9"},
+        BadCase{"[nav]\nhoming_average_frames = 17\n", "[nav] homing_average_frames = 17"},
         BadCase{"[nav]\nhoming_min_speed_mps = 0.3\n", "homing_min_speed_mps must be <="},
         BadCase{"[nav]\nhoming_weak_view_min_matches = 12\n",
                 "homing_weak_view_min_matches must be < homing_min_matches"},
         BadCase{"[nav]\nhoming_weak_view_odometry_m = -1\n",
                 "[nav] homing_weak_view_odometry_m = -1"},
+        BadCase{"[nav]\nhoming_plateau_frames = 40\n", "[nav] homing_plateau_frames = 40"},
         BadCase{"[camera.omni]\ninner_radius_px = 300\n", "[camera.omni]"},
         BadCase{"[camera.omni]\npoly = [1, 2]\n", "[camera.omni] poly: expected an array of 3"},
         BadCase{"[camera.omni]\nimage_width_px = 800\n", "must match [camera] width_px"},

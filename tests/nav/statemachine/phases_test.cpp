@@ -1064,6 +1064,53 @@ TEST(PhasesTest, AWeakViewOnTheNodeALocalizationPinnedNeedsTheSettlingError) {
   }
 }
 
+// A stop whose one-frame error never falls to the settling threshold, the frames' home vectors
+// scattering about the node (a noisy view, Params::homing_plateau_*), settles on the mean of
+// many frames once it has homed for homing_plateau_after_s, and only then; a view that sees a
+// real displacement (the vectors agree), one too noisy (errors above the exit threshold), one
+// that cannot certify arrival, or the rule off, does not.
+TEST(PhasesTest, ANoisyViewSettlesOnTheMeanOfManyFramesAfterTheDelay) {
+  struct Case {
+    const char* what;
+    double after_s;
+    double error;
+    bool scattered;  // the home vector turns 36 deg a frame (ten of them average to zero)
+    int matches;
+    bool settles;
+  };
+  const Case cases[] = {
+      {"noisy about the node", 1.0, 0.07, true, 80, true},
+      {"a real displacement", 1.0, 0.07, false, 80, false},
+      {"too noisy", 1.0, 0.12, true, 80, false},
+      {"not certifiable", 1.0, 0.07, true, 15, false},
+      {"off", 0.0, 0.07, true, 80, false},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    Harness h;
+    h.p.homing_min_matches = 12;
+    h.p.homing_plateau_after_s = c.after_s;
+    h.p.homing_plateau_frames = 10;
+    h.p.homing_timeout_s = 60.0;
+    h.ToPoseStabilization();
+    h.in.odom.pose = Pose2{1.99, 0.0, 0.0};
+    h.in.visual.node_reference_matches = 100;  // certifiable from 20 matches
+    const int before = static_cast<int>(0.9 / Harness::kDt);
+    const int total = static_cast<int>(5.0 / Harness::kDt);
+    bool settled_early = false;
+    for (int i = 0; i < total; ++i) {
+      const double a = c.scattered ? i * 36.0 * M_PI / 180.0 : 0.0;
+      h.SeeNode(2, c.matches, c.error, std::cos(a), std::sin(a));
+      h.Step();
+      if (i < before && (h.s.settled || h.s.final_align)) settled_early = true;
+    }
+    EXPECT_FALSE(settled_early);
+    EXPECT_EQ(h.LastEvent(Event::kHomingPlateau) != nullptr, c.settles);
+    // Then the hold and the final alignment (already on the node's heading) end the leg.
+    EXPECT_EQ(h.LastEvent(Event::kGoalReached) != nullptr, c.settles);
+  }
+}
+
 TEST(PhasesTest, ShortCameraDropoutIsSurvived) {
   Harness h;
   h.ToPoseStabilization();
