@@ -1,5 +1,6 @@
 // `omninav-bench roam --world FILE [--targets N] [--people N] [--lighting day|night|cycle]
-//  [--seed S] [--nodes N] [--light-period S] [--stereo-fps F] [--json FILE] [--out DIR]
+//  [--seed S] [--nodes N] [--light-period S] [--stereo-fps F] [--plateau-after S]
+//  [--json FILE] [--out DIR]
 //  [--db FILE] [--quiet] [--verbose] [--trace-homing] [--trace-motion FROM,TO]`
 //
 // Teach-and-roam, headless and deterministic: teaches the world's route (one node per route
@@ -41,7 +42,7 @@ double Percentile(std::vector<double> v, double q) {
 int RunRoam(const std::vector<std::string>& argv) {
   auto args = Args::Parse(argv,
                           {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out",
-                           "db", "light-period", "stereo-fps", "trace-motion"},
+                           "db", "light-period", "stereo-fps", "trace-motion", "plateau-after"},
                           {"quiet", "verbose", "trace-homing"});
   if (!args.ok()) {
     std::fprintf(stderr, "roam: %s\n", args.status().message().c_str());
@@ -51,7 +52,7 @@ int RunRoam(const std::vector<std::string>& argv) {
     std::fprintf(stderr,
                  "usage: omninav-bench roam --world FILE [--targets N] [--people N] "
                  "[--lighting day|night|cycle] [--seed S] [--nodes N] [--light-period S] "
-                 "[--stereo-fps F] [--trace-motion FROM,TO] "
+                 "[--stereo-fps F] [--trace-motion FROM,TO] [--plateau-after S] "
                  "[--json FILE] [--out DIR] "
                  "[--db FILE] [--quiet] [--verbose] [--trace-homing]\n");
     return 2;
@@ -85,6 +86,15 @@ int RunRoam(const std::vector<std::string>& argv) {
       return 2;
     }
     mo.light_period_s = *period;
+  }
+  if (args->has("plateau-after")) {  // sm::Params::homing_plateau_after_s (0: off, the default)
+    const auto after = args->num("plateau-after", 0);
+    if (!after.ok() || !(*after >= 0) || !std::isfinite(*after)) {
+      std::fprintf(stderr, "roam: --plateau-after takes seconds >= 0, not \"%s\"\n",
+                   args->str("plateau-after").c_str());
+      return 2;
+    }
+    mo.plateau_after_s = *after;
   }
   mo.targets = static_cast<int>(*targets);
   mo.seed = static_cast<uint64_t>(*seed);
