@@ -13,6 +13,9 @@
 namespace omninav {
 namespace {
 
+// Under AddressSanitizer the allocator is ASan's, not glibc's: its mallopt does nothing and
+// returns 0, so the policy is (rightly) reported as not applied (etc/dev/sanitize.sh asan).
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
 long MinorFaults() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -33,7 +36,6 @@ long Frame(int blocks, size_t bytes) {
   return MinorFaults() - before;
 }
 
-#if defined(__GLIBC__)
 TEST(ScratchMemoryTest, AFrameReusesThePreviousFramesMemoryWithoutPageFaults) {
   ASSERT_TRUE(KeepFreedMemoryForReuse());
   EXPECT_TRUE(KeepFreedMemoryForReuse());  // idempotent
