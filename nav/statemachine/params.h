@@ -171,7 +171,10 @@ struct Params {
   // mean of norms bounds how noisy the view is allowed to be. The delay keeps it out of the
   // normal arrivals: replayed on the trace of 77 targets, after 20 s it would have settled only
   // within 5.6 cm of a node (node 15), with no delay it would have settled 7.5 cm off node 7.
-  // 0: off (homing_done_average_vectors is the always-on form, and was less precise).
+  // 0: off (homing_done_average_vectors is the always-on form, and was less precise). Off in
+  // the roam mission and etc/omninav-sim.toml too: on (20 s) it reached node 15's timeouts, but
+  // a plateau settle stopped 13.4 cm off node 6 (97 matches: its error is small for its
+  // displacement) and apartment seed 2 went from 200/200 to 195/200 (README session 20).
   double homing_plateau_after_s = 0;
   int homing_plateau_frames = 10;
   double homing_fail_timeout_s = 5.0;  // lost this long (or camera stale this long): failure
