@@ -92,15 +92,14 @@ sm::Params MissionParams() {
   p.homing_min_matches = 12;
   // The bare bedroom node 15 at night: 8-10 matches with the robot on it (Params).
   p.homing_weak_view_min_matches = 6;
-  // The plateau settle (Params::homing_plateau_after_s) stays off here. On (20 s, 10 frames) it
+  // The plateau settle (Params::homing_plateau_after_s) is MissionOptions::plateau_after_s,
+  // set in the constructor, 0 (off) unless --plateau-after is given. On (20 s, 10 frames) it
   // reached the bare bedroom node 15's three timeouts of apartment seed 1 (198/200 against 197),
   // but apartment seed 2 went from 200/200 to 5 misses in its first 175 targets: one a plateau
   // settle 13.4 cm off node 6 (a node with 97 matches, whose error is small for its
   // displacement), four lost in contour following and false localization pins, in a run that
   // differed from target 2 on (session 20). Until that is understood the verified behaviour
-  // stays; `--plateau-after S` turns it on for a run.
-  p.homing_plateau_after_s = 0;
-  p.homing_plateau_frames = 10;
+  // stays.
   p.final_heading_tolerance_rad = 0.02;
   return p;
 }
