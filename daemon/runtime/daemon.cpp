@@ -129,6 +129,7 @@ sm::Params ParamsFromConfig(const Config& c) {
   p.homing_weak_view_odometry_m = n.homing_weak_view_odometry_m;
   p.homing_plateau_after_s = n.homing_plateau_after_s;
   p.homing_plateau_frames = n.homing_plateau_frames;
+  p.homing_plateau_max_reference_matches = n.homing_plateau_max_reference_matches;
   p.homing_fail_timeout_s = n.homing_fail_s;
   p.homing_speed_gain = n.homing_speed_gain;
   p.homing_max_speed_mps = n.homing_max_speed_mps;

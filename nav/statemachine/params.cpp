@@ -80,6 +80,7 @@ Status Params::Validate() const {
   OMNI_REQUIRE(NonNegative(homing_plateau_after_s), "homing_plateau_after_s");
   OMNI_REQUIRE(homing_plateau_frames >= 2 && homing_plateau_frames <= kMaxHomingAverageFrames,
                "homing_plateau_frames");
+  OMNI_REQUIRE(homing_plateau_max_reference_matches >= 0, "homing_plateau_max_reference_matches");
   OMNI_REQUIRE(homing_done_hold_cycles >= 1, "homing_done_hold_cycles");
   OMNI_REQUIRE(homing_done_hold_frames >= 1, "homing_done_hold_frames");
   OMNI_REQUIRE(NonNegative(pan_sweep_rad) && pan_sweep_rad < pan_max_rad, "pan_sweep_rad");

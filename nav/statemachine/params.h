@@ -177,6 +177,14 @@ struct Params {
   // displacement) and apartment seed 2 went from 200/200 to 195/200 (README session 20).
   double homing_plateau_after_s = 0;
   int homing_plateau_frames = 10;
+  // ... and only at a node seen weakly at its own place: its reference view
+  // (VisualInput::node_reference_matches) known and below this many positive matches, the
+  // paper's 40-match floor for a waypoint (0: at any node). Why: the rule exists for views too
+  // weak for one frame's error to fall to the threshold; at a well-seen node a frame's error
+  // does fall there, and a plateau settle there measures a real displacement too coarsely (the
+  // 13.4 cm miss at node 6, 97 matches). Of session 20's apartment plateau settles, those at
+  // nodes 13, 14 and 15 (17-22 matches) all ended within 4.1 cm.
+  int homing_plateau_max_reference_matches = 40;
   double homing_fail_timeout_s = 5.0;  // lost this long (or camera stale this long): failure
   double homing_timeout_s = 60.0;      // not converged by then: failure
   // Held by the grid this long in all (something where the home vector points): failure.

@@ -255,8 +255,8 @@ class Stepper {
   // Whether a stop whose view stayed weak is reached on odometry (Params::homing_weak_view_*).
   bool WeakViewArrival(const Target& t) const;
   // Whether a stop that has not settled is settled on the mean of many frames
-  // (Params::homing_plateau_*).
-  bool OnPlateau(const Target& t) const;
+  // (Params::homing_plateau_*), `v` the newest view of the stop's node.
+  bool OnPlateau(const Target& t, const VisualInput& v) const;
 
   Twist RunMode();
   Twist RunLocalizing();
@@ -653,12 +653,16 @@ void Stepper::HomingFailed(const Target& t, bool approach_stalled) {
   }
 }
 
-bool Stepper::OnPlateau(const Target& t) const {
+bool Stepper::OnPlateau(const Target& t, const VisualInput& v) const {
   const State& st = out_.state;
   const int n = p_.homing_plateau_frames;
   if (p_.homing_plateau_after_s <= 0 || t.pass_through ||
       st.phase_elapsed_s < p_.homing_plateau_after_s || st.certified_frames < n ||
       st.recent_error_count < n)
+    return false;
+  const int max_reference = p_.homing_plateau_max_reference_matches;
+  if (max_reference > 0 &&
+      (v.node_reference_matches <= 0 || v.node_reference_matches >= max_reference))
     return false;
   return ErrorOfNewestFrames(st, n, /*of_mean_vector=*/false) <= p_.homing_done_exit_error &&
          ErrorOfNewestFrames(st, n, /*of_mean_vector=*/true) <= p_.homing_done_enter_error;
@@ -1254,7 +1258,7 @@ Twist Stepper::RunPoseStabilization(const Target& t) {
   }
   // The plateau (Params::homing_plateau_after_s): settled on many frames' mean, and held at once,
   // since its own window already is the evidence the hold would gather.
-  const bool plateau = !s().settled && OnPlateau(t);
+  const bool plateau = !s().settled && OnPlateau(t, v);
   if (plateau) {
     Log(Event::kHomingPlateau, Reason::kNone, t.node);
     s().converged_cycles = p_.homing_done_hold_cycles - 1;

@@ -87,6 +87,7 @@ homing_weak_view_min_matches = 6
 homing_weak_view_odometry_m = 0.2
 homing_plateau_after_s = 15
 homing_plateau_frames = 12
+homing_plateau_max_reference_matches = 0
 )",
                        "t.toml", "/tmp");
   ASSERT_TRUE(c.ok()) << c.status().message();
@@ -104,6 +105,7 @@ homing_plateau_frames = 12
   EXPECT_DOUBLE_EQ(c->nav.homing_weak_view_odometry_m, 0.2);
   EXPECT_DOUBLE_EQ(c->nav.homing_plateau_after_s, 15.0);
   EXPECT_EQ(c->nav.homing_plateau_frames, 12);
+  EXPECT_EQ(c->nav.homing_plateau_max_reference_matches, 0);  // 0: at any node
 }
 
 struct BadCase {
@@ -151,6 +153,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[nav]\nhoming_weak_view_odometry_m = -1\n",
                 "[nav] homing_weak_view_odometry_m = -1"},
         BadCase{"[nav]\nhoming_plateau_frames = 40\n", "[nav] homing_plateau_frames = 40"},
+        BadCase{"[nav]\nhoming_plateau_max_reference_matches = -1\n",
+                "[nav] homing_plateau_max_reference_matches = -1"},
         BadCase{"[camera.omni]\ninner_radius_px = 300\n", "[camera.omni]"},
         BadCase{"[camera.omni]\npoly = [1, 2]\n", "[camera.omni] poly: expected an array of 3"},
         BadCase{"[camera.omni]\nimage_width_px = 800\n", "must match [camera] width_px"},

@@ -1068,7 +1068,8 @@ TEST(PhasesTest, AWeakViewOnTheNodeALocalizationPinnedNeedsTheSettlingError) {
 // scattering about the node (a noisy view, Params::homing_plateau_*), settles on the mean of
 // many frames once it has homed for homing_plateau_after_s, and only then; a view that sees a
 // real displacement (the vectors agree), one too noisy (errors above the exit threshold), one
-// that cannot certify arrival, or the rule off, does not.
+// that cannot certify arrival, a node seen well at its own place (or not known to be seen
+// weakly), or the rule off, does not.
 TEST(PhasesTest, ANoisyViewSettlesOnTheMeanOfManyFramesAfterTheDelay) {
   struct Case {
     const char* what;
@@ -1076,14 +1077,17 @@ TEST(PhasesTest, ANoisyViewSettlesOnTheMeanOfManyFramesAfterTheDelay) {
     double error;
     bool scattered;  // the home vector turns 36 deg a frame (ten of them average to zero)
     int matches;
+    int reference;  // the node's own view's matches (the rule's bound: 40)
     bool settles;
   };
   const Case cases[] = {
-      {"noisy about the node", 1.0, 0.07, true, 80, true},
-      {"a real displacement", 1.0, 0.07, false, 80, false},
-      {"too noisy", 1.0, 0.12, true, 80, false},
-      {"not certifiable", 1.0, 0.07, true, 15, false},
-      {"off", 0.0, 0.07, true, 80, false},
+      {"noisy about the node", 1.0, 0.07, true, 80, 30, true},
+      {"a real displacement", 1.0, 0.07, false, 80, 30, false},
+      {"too noisy", 1.0, 0.12, true, 80, 30, false},
+      {"not certifiable", 1.0, 0.07, true, 15, 30, false},
+      {"a well-seen node", 1.0, 0.07, true, 80, 40, false},
+      {"an unknown reference", 1.0, 0.07, true, 80, 0, false},
+      {"off", 0.0, 0.07, true, 80, 30, false},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
@@ -1094,7 +1098,7 @@ TEST(PhasesTest, ANoisyViewSettlesOnTheMeanOfManyFramesAfterTheDelay) {
     h.p.homing_timeout_s = 60.0;
     h.ToPoseStabilization();
     h.in.odom.pose = Pose2{1.99, 0.0, 0.0};
-    h.in.visual.node_reference_matches = 100;  // certifiable from 20 matches
+    h.in.visual.node_reference_matches = c.reference;  // certifiable from 12-20 matches
     const int before = static_cast<int>(0.9 / Harness::kDt);
     const int total = static_cast<int>(5.0 / Harness::kDt);
     bool settled_early = false;
