@@ -87,7 +87,7 @@ int RunRoam(const std::vector<std::string>& argv) {
     }
     mo.light_period_s = *period;
   }
-  if (args->has("plateau-after")) {  // sm::Params::homing_plateau_after_s (0: off, the default)
+  if (args->has("plateau-after")) {  // sm::Params::homing_plateau_after_s (0: off; default 20)
     const auto after = args->num("plateau-after", 0);
     if (!after.ok() || !(*after >= 0) || !std::isfinite(*after)) {
       std::fprintf(stderr, "roam: --plateau-after takes seconds >= 0, not \"%s\"\n",

@@ -93,13 +93,11 @@ sm::Params MissionParams() {
   // The bare bedroom node 15 at night: 8-10 matches with the robot on it (Params).
   p.homing_weak_view_min_matches = 6;
   // The plateau settle (Params::homing_plateau_after_s) is MissionOptions::plateau_after_s,
-  // set in the constructor, 0 (off) unless --plateau-after is given. On (20 s, 10 frames) it
-  // reached the bare bedroom node 15's three timeouts of apartment seed 1 (198/200 against 197),
-  // but apartment seed 2 went from 200/200 to 5 misses in its first 175 targets: one a plateau
-  // settle 13.4 cm off node 6 (a node with 97 matches, whose error is small for its
-  // displacement), four lost in contour following and false localization pins, in a run that
-  // differed from target 2 on (session 20). Until that is understood the verified behaviour
-  // stays.
+  // set in the constructor: 20 s (--plateau-after S; 0: off), at nodes below the 40-match floor
+  // only (the Params default). At every node (session 20) it reached the bare bedroom node 15's
+  // three timeouts of apartment seed 1, but a plateau settle stopped 13.4 cm off node 6 (97
+  // matches, an error small for its displacement) and seed 2 went from 200/200 to 195/200.
+  // Restricted to the weak nodes (13, 14, 15 here), both seeds reached 200/200 (session 21).
   p.final_heading_tolerance_rad = 0.02;
   return p;
 }

@@ -39,7 +39,7 @@ struct MissionOptions {
   uint64_t seed = 1;
   Lighting lighting = Lighting::kCycle;
   double light_period_s = 60.0;  // kCycle: day and night swap this often (sim time)
-  double plateau_after_s = 0;    // sm::Params::homing_plateau_after_s (0: off, see MissionParams)
+  double plateau_after_s = 20;   // sm::Params::homing_plateau_after_s (0: off, see MissionParams)
   double target_timeout_s = 240.0;
   double dedupe_radius_m = 0.3;
   double reach_tolerance_m = 0.10;  // "reached": true pose this close to the taught pose

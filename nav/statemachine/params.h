@@ -171,10 +171,11 @@ struct Params {
   // mean of norms bounds how noisy the view is allowed to be. The delay keeps it out of the
   // normal arrivals: replayed on the trace of 77 targets, after 20 s it would have settled only
   // within 5.6 cm of a node (node 15), with no delay it would have settled 7.5 cm off node 7.
-  // 0: off (homing_done_average_vectors is the always-on form, and was less precise). Off in
-  // the roam mission and etc/omninav-sim.toml too: on (20 s) it reached node 15's timeouts, but
-  // a plateau settle stopped 13.4 cm off node 6 (97 matches: its error is small for its
-  // displacement) and apartment seed 2 went from 200/200 to 195/200 (README session 20).
+  // 0: off (homing_done_average_vectors is the always-on form, and was less precise). At every
+  // node (session 20) it reached node 15's timeouts, but a plateau settle stopped 13.4 cm off
+  // node 6 (97 matches: its error is small for its displacement) and apartment seed 2 went from
+  // 200/200 to 195/200; hence the bound below. The roam mission and etc/omninav-sim.toml use
+  // 20 s; off by default here and on the robot (etc/omninav.toml) until a robot has tried it.
   double homing_plateau_after_s = 0;
   int homing_plateau_frames = 10;
   // ... and only at a node seen weakly at its own place: its reference view
@@ -182,8 +183,9 @@ struct Params {
   // paper's 40-match floor for a waypoint (0: at any node). Why: the rule exists for views too
   // weak for one frame's error to fall to the threshold; at a well-seen node a frame's error
   // does fall there, and a plateau settle there measures a real displacement too coarsely (the
-  // 13.4 cm miss at node 6, 97 matches). Of session 20's apartment plateau settles, those at
-  // nodes 13, 14 and 15 (17-22 matches) all ended within 4.1 cm.
+  // 13.4 cm miss at node 6, 97 matches). Of session 20's apartment plateau settles, the 37 at
+  // nodes 13, 14 and 15 (17-22 matches) ended 0.6-7.1 cm off (median 2.0), the four at node 6
+  // 3.6-13.4 cm.
   int homing_plateau_max_reference_matches = 40;
   double homing_fail_timeout_s = 5.0;  // lost this long (or camera stale this long): failure
   double homing_timeout_s = 60.0;      // not converged by then: failure
