@@ -243,6 +243,8 @@ TEST(PhasesTest, ObstacleAheadSlowsThenAvoids) {
 // Someone standing just beside the corridor, 0.6 m away at 38 deg: the corridor is clear, but
 // the near field (Params::near_sector_half_angle_rad) slows the robot; closer than
 // near_stop_range_m it stops. With the near field off the robot drives on at full speed.
+// Farther round, beside the robot (Params::side_limit_*), it drives on at the side limit's speed
+// only, and beyond side_limit_range_m at full speed again.
 TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
   auto put_person = [](Harness& h, double range_m, double bearing_rad) {
     auto& g = h.in.obstacles;
@@ -257,6 +259,7 @@ TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
   };
   Harness off;
   off.p.near_sector_half_angle_rad = 0;
+  off.p.side_limit_speed_mps = 0;
   off.ToGeneralPositioning();
   off.Steps(40);
   put_person(off, 0.6, 0.66);
@@ -265,6 +268,7 @@ TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
   ASSERT_GT(free_v, 0.2);
 
   Harness h;
+  h.p.side_limit_speed_mps = 0.25;  // off by default (Params)
   h.ToGeneralPositioning();
   h.Steps(40);
   EXPECT_NEAR(h.out.wheels.v_mps, free_v, 1e-9);  // nothing there: the same speed
@@ -281,7 +285,13 @@ TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
   EXPECT_EQ(h.out.wheels.v_mps, 0);
   EXPECT_EQ(h.s.hold, Reason::kObstacleBlocked);
   h.ClearGrid();
-  put_person(h, 0.6, 1.1);  // beside the robot, outside the sector: full speed again
+  ASSERT_LT(h.p.side_limit_speed_mps, free_v - 0.05);
+  put_person(h, 0.6, 1.1);  // beside the robot, outside the sector: the side's speed limit
+  h.Steps(40);
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_NEAR(h.out.wheels.v_mps, h.p.side_limit_speed_mps, 1e-9);
+  h.ClearGrid();
+  put_person(h, 1.0, 1.1);  // farther than side_limit_range_m: full speed again
   h.Steps(40);
   EXPECT_NEAR(h.out.wheels.v_mps, free_v, 0.02);
 }
