@@ -68,10 +68,13 @@ struct Params {
   // free floor, and going round a person needs half a metre: further off, the contour is a
   // wall's, and followed on it led the robot through a door beside the edge into a room where
   // it lost its node (apartment roam, seed 5: timeouts at targets 90 and 13/21 of two runs).
-  // 0: no leash.
+  // 0: no leash. Not on the first leg of a route from a pose guess (the lost robot's): that
+  // line is no taught edge (Stepper::OffTheLeash).
   double contour_leash_m = 0.7;
-  // A round that begins beyond the leash (back from the other way round, blocked again) may lead
-  // this much farther off than where it began before it is given up too.
+  // A round that begins near or beyond the leash (back from the other way round, blocked again)
+  // may lead this much farther off than where it began before it is given up too, but never
+  // farther than contour_leash_m + this from the line (the allowance must not grow round by
+  // round).
   double contour_leash_slack_m = 0.15;
   double contour_leave_min_s = 1.0;
   double contour_leave_margin_m = 0.3;

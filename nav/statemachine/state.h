@@ -122,6 +122,9 @@ struct State {
   int last_avoid_side = 0;
   Timestamp last_avoid_end{0};
   double blocked_wait_s = 0;  // GENERAL_POSITIONING: stood this long before what blocks the edge
+  // GENERAL_POSITIONING: blocked as far off the approach's line as a round may lead, so heading
+  // back to the line (Stepper::ReturnToLeash) until within Params::contour_leash_m of it.
+  bool returning_to_leash = false;
 
   // Teleoperation (kDrive)
   bool drive_active = false;

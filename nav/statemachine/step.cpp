@@ -177,6 +177,7 @@ class Stepper {
     s().held_s = 0;
     s().avoid_elapsed_s = 0;
     s().blocked_wait_s = 0;
+    s().returning_to_leash = false;
   }
 
   uint32_t NewRequest() {
@@ -266,6 +267,12 @@ class Stepper {
   Twist RunObstacleAvoidance(const Target& t);
   // Contour following has led the robot beyond Params::contour_leash_m of the approach's line.
   bool OffTheLeash(const Target& t) const;
+  // The farthest off the approach's line a round that began `entry_offset_m` off may lead
+  // (infinity: no leash on this leg).
+  double LeashLimit(double entry_offset_m) const;
+  // GENERAL_POSITIONING beyond that limit and blocked: the command back toward the line
+  // (State::returning_to_leash), or a hold where that way is blocked too.
+  Twist ReturnToLeash(const Target& t);
   // Distance of the map pose from the approach's line (from approach_from to the target).
   double LeashOffset(const Target& t) const;
   Twist RunPoseStabilization(const Target& t);
@@ -1006,6 +1013,10 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
   }
   s().phase_elapsed_s += dt_;
   if (PositioningStalled(t, dist)) return {};
+  if (s().returning_to_leash) {
+    if (LeashOffset(t) > p_.contour_leash_m) return ReturnToLeash(t);
+    s().returning_to_leash = false;
+  }
   const double bearing = WrapAngle(std::atan2(dy, dx) - m.theta_rad);
   Twist cmd;
   cmd.w_radps =
@@ -1051,13 +1062,22 @@ Twist Stepper::RunGeneralPositioning(const Target& t) {
         s().hold = Reason::kObstacleBlocked;
         return {};
       }
+      // Where the leash allows no round (led off as far as any may go), a round would be given
+      // up on its first step, every cycle: go back toward the line instead, the taught edge's
+      // free floor (apartment roam, seed 3: standing 1 m off the edge, inside the bedroom beside
+      // it, the robot waited 43 s for the approach's watchdog).
+      const double offset = LeashOffset(t);
+      if (offset > LeashLimit(offset)) {
+        s().returning_to_leash = true;
+        return ReturnToLeash(t);
+      }
       const int side = recent ? s().last_avoid_side
                               : obstacle::ChooseAvoidanceSide(in_.obstacles, in_.odom.pose, bearing,
                                                               p_.corridor_half_width_m(),
                                                               p_.obstacle_lookahead_m);
       EnterPhase(Phase::kObstacleAvoidance);
       s().avoid_side = side;
-      s().avoid_entry_offset_m = LeashOffset(t);
+      s().avoid_entry_offset_m = offset;
       return RunObstacleAvoidance(t);
     }
   }
@@ -1080,6 +1100,36 @@ bool Stepper::TargetDirectionClear(const Target& t, double distance_m) const {
                                     p_.corridor_half_width_m(), need) >= need;
 }
 
+Twist Stepper::ReturnToLeash(const Target& t) {
+  // Toward the nearest point of the approach's segment, from where the approach began to the
+  // target; where that way is blocked too (a wall of the room it was led into, someone in the
+  // door), stand: whoever it is walks on, and a wall ends the approach by its no-progress
+  // watchdog, which relocalizes.
+  const Pose2 m = Map();
+  const double ax = s().approach_from_x_m, ay = s().approach_from_y_m;
+  const double lx = t.pose.x_m - ax, ly = t.pose.y_m - ay;
+  const double len2 = lx * lx + ly * ly;
+  const double u =
+      len2 < 1e-12 ? 0.0 : std::clamp(((m.x_m - ax) * lx + (m.y_m - ay) * ly) / len2, 0.0, 1.0);
+  const double fx = ax + u * lx - m.x_m, fy = ay + u * ly - m.y_m;
+  const double dist = std::hypot(fx, fy);
+  const double bearing = WrapAngle(std::atan2(fy, fx) - m.theta_rad);
+  Pose2 facing = in_.odom.pose;
+  facing.theta_rad = WrapAngle(facing.theta_rad + bearing);
+  const double need = std::min(dist, p_.avoid_trigger_distance_m);
+  if (obstacle::DistanceAlongArc(in_.obstacles, facing, p_.contour.speed_mps, 0.0,
+                                 p_.corridor_half_width_m(), need) < need) {
+    s().hold = Reason::kObstacleBlocked;
+    return {};
+  }
+  Twist cmd;
+  cmd.w_radps =
+      TurnCommand(bearing, p_.gp_heading_gain_per_s, p_.align_min_turn_radps, p_.max_turn_radps);
+  if (std::fabs(bearing) < p_.gp_turn_in_place_rad)
+    cmd.v_mps = std::min(p_.max_speed_mps, p_.gp_distance_gain_per_s * dist) * std::cos(bearing);
+  return ConstrainByGrid(cmd);
+}
+
 double Stepper::LeashOffset(const Target& t) const {
   const Pose2 m = Map();
   const double ax = out_.state.approach_from_x_m, ay = out_.state.approach_from_y_m;
@@ -1090,15 +1140,30 @@ double Stepper::LeashOffset(const Target& t) const {
 }
 
 bool Stepper::OffTheLeash(const Target& t) const {
-  if (p_.contour_leash_m <= 0) return false;
+  // The leash keeps the robot near a taught edge, which ran along free floor. The first leg of
+  // a route from a pose guess is no edge: it is a straight line from wherever the robot got lost
+  // to the node nearest the guess, often through a wall. There the contour is the wall's, and
+  // going round it to the door takes the bounded rounds keeping their side, as the Bug
+  // algorithms do; the leash turned each round back at 0.7 m and the robot paced a metre of
+  // the wall until the target timed out (apartment roam, seed 3, targets 22 and 23: lost in
+  // the bedroom beside node 6, 1.3 m from it through the wall, the door 1.5 m away).
   // A round that began beyond the leash (the robot came back from the other way round and is
   // blocked there) may go on while it leads no farther off than where it began. Ending it at
   // once handed over to GENERAL_POSITIONING and back within the same cycle, every cycle, and
   // the robot stood still until the approach timed out (stereo closed loop, box at (2.2, 0.05),
-  // 160 px stereo lens: 0.70 m off the line).
-  const double limit =
-      std::max(p_.contour_leash_m, out_.state.avoid_entry_offset_m + p_.contour_leash_slack_m);
-  return LeashOffset(t) > limit;
+  // 160 px stereo lens: 0.70 m off the line). But the allowance is never more than the slack
+  // beyond the leash: measured from each round's own start it grew round by round, and four
+  // rounds round a walker took the robot 1.2 m off a corridor's edge, through the door beside
+  // it into the bedroom (the same seed-3 target 22).
+  return LeashOffset(t) > LeashLimit(out_.state.avoid_entry_offset_m);
+}
+
+double Stepper::LeashLimit(double entry_offset_m) const {
+  const State& st = out_.state;
+  if (p_.contour_leash_m <= 0 || (st.on_recovery_route && st.leg_index == 0))
+    return std::numeric_limits<double>::infinity();
+  return std::min(std::max(p_.contour_leash_m, entry_offset_m + p_.contour_leash_slack_m),
+                  p_.contour_leash_m + p_.contour_leash_slack_m);
 }
 
 bool Stepper::PositioningStalled(const Target& t, double distance_m) {

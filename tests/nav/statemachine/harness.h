@@ -181,7 +181,10 @@ class Harness {
   void ToObstacleAvoidance() {
     ToGeneralPositioning();
     PutWallAhead(0.6);
-    // General positioning stands and looks for Params::avoid_wait_s before it goes round.
+    WaitForObstacleAvoidance();
+  }
+  // Blocked in GENERAL_POSITIONING: it stands and looks for Params::avoid_wait_s, then goes round.
+  void WaitForObstacleAvoidance() {
     for (int i = 0; i <= static_cast<int>(p.avoid_wait_s / kDt) + 1; ++i) {
       Step();
       if (s.phase == Phase::kObstacleAvoidance) break;

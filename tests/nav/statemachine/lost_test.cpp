@@ -43,6 +43,23 @@ void Answer(Harness& h, bool accepted, uint32_t node, Pose2 node_pose) {
   h.Step();
 }
 
+// The planner's answer to a lost robot's request: first to node 3 at `near`, the node it picked
+// near the guess, then on to the goal, node 2 at (2, 0).
+Route GuessRoute(uint32_t request_id, Pose2 near) {
+  Route r;
+  r.request_id = request_id;
+  r.found = true;
+  r.start_node = 3;
+  r.start_pose = near;
+  r.num_legs = 2;
+  r.legs[0].to_node = 3;
+  r.legs[0].target = near;
+  r.legs[1].to_node = 2;
+  r.legs[1].target = Pose2{2, 0, 0};
+  r.legs[1].has_target_heading = true;
+  return r;
+}
+
 TEST(LostTest, ALocalizationNearTrustedOdometryIsBelievedAtOnce) {
   Harness h;
   ToRelocalizingAfterHomingFailure(h);
@@ -151,18 +168,7 @@ TEST(LostTest, NothingRecognisedDrivesOnOdometryToANodeThePlannerPicks) {
   EXPECT_EQ(h.s.phase, Phase::kPlanning);
 
   // The planner's route: first to node 3 near the guess, then on to the goal.
-  Route r;
-  r.request_id = plan.request_id;
-  r.found = true;
-  r.start_node = 3;
-  r.start_pose = Pose2{1.0, 1.0, 0};
-  r.num_legs = 2;
-  r.legs[0].to_node = 3;
-  r.legs[0].target = r.start_pose;
-  r.legs[1].to_node = 2;
-  r.legs[1].target = Pose2{2, 0, 0};
-  r.legs[1].has_target_heading = true;
-  h.SendRoute(r);
+  h.SendRoute(GuessRoute(plan.request_id, Pose2{1.0, 1.0, 0}));
   EXPECT_EQ(h.s.phase, Phase::kAlignment);  // driven to node 3, not homed onto from here
   EXPECT_EQ(h.s.leg_index, 0);
   EXPECT_EQ(h.s.lost_recoveries, 1);
@@ -183,6 +189,38 @@ TEST(LostTest, NothingRecognisedDrivesOnOdometryToANodeThePlannerPicks) {
   EXPECT_EQ(h.s.leg_index, 1);
   EXPECT_EQ(h.s.current_node, 3u);
   EXPECT_EQ(h.Last(EffectKind::kLocalize), nullptr);
+}
+
+// The first leg of the lost robot's route is no taught edge but a straight line from the guess
+// to the node the planner picked, often through a wall: contour following there keeps going
+// round, as far off that line as the wall's outline leads, where on an edge the leash would
+// turn it back (apartment roam, seed 3: lost in a bedroom beside a corridor node, the robot
+// paced a metre of the wall, turned back at the leash each time, the door 1.5 m away).
+TEST(LostTest, TheLostRobotsFirstLegHasNoLeash) {
+  Harness h;
+  h.p.relocalize_max_attempts = 0;
+  h.ToPoseStabilization();
+  h.SeeNode(2, 5, 0.5);
+  h.Steps(static_cast<int>(h.p.homing_fail_timeout_s / Harness::kDt) + 5);
+  ASSERT_NE(h.LastEvent(Event::kLostRecovery), nullptr);
+  const Effect plan = h.Get(EffectKind::kPlanRoute);
+  h.in.odom.pose = Pose2{1.9, 0, 0};  // facing node 3, which the planner picked at (3.9, 0)
+  h.ClearEffects();
+  h.SendRoute(GuessRoute(plan.request_id, Pose2{3.9, 0, 0}));
+  ASSERT_TRUE(h.s.on_recovery_route);
+  h.Steps(h.p.align_hold_cycles + 2);
+  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  ASSERT_EQ(h.s.leg_index, 0);
+  h.in.odom.pose = Pose2{0, 0, 0};  // the wall ahead is placed relative to the odometry origin
+  h.PutWallAhead(0.6);
+  h.WaitForObstacleAvoidance();
+  const int side = h.s.avoid_side;
+  for (double off : {0.6, 1.0, 1.5}) {  // along the wall, far beyond leash and cap
+    h.in.odom.pose = Pose2{0, -side * off, 0};
+    h.Step();
+    EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance) << off;
+    EXPECT_EQ(h.s.avoid_side, side) << off;
+  }
 }
 
 TEST(LostTest, HomingThatFailsOutOfAttemptsDrivesOnTheGuessToANodeThePlannerPicks) {

@@ -406,6 +406,82 @@ TEST(PhasesTest, ARoundThatBeginsBeyondTheLeashIsNotEndedAtOnce) {
   EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
 }
 
+// The allowance of a round that begins off the line is never more than the slack beyond the
+// leash: measured from each round's own start it grew round by round, and a robot going round a
+// walker in a corridor was led through the door beside it (apartment roam, seed 3). Beyond it,
+// blocked, general positioning heads back to the line, or stands where that way is blocked too.
+TEST(PhasesTest, TheLeashAllowanceDoesNotGrowRoundByRound) {
+  Harness h;
+  h.ToObstacleAvoidance();  // approach from (0, 0) to the node at (2, 0)
+  const int side = h.s.avoid_side;
+  const double cap = h.p.contour_leash_m + h.p.contour_leash_slack_m;
+  h.in.odom.pose = Pose2{0.5, -side * (h.p.contour_leash_m + 0.05), 0};
+  h.Step();
+  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);  // given up at the leash
+  h.ClearGrid();
+  h.Steps(3);
+  h.PutWallAhead(1.1);
+  h.Step();
+  ASSERT_EQ(h.s.phase, Phase::kObstacleAvoidance);  // the other way round, from 0.75 m off
+  h.in.odom.pose = Pose2{0.5, -side * (cap - 0.02), 0};
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance);  // within the cap
+  const double off = cap + 0.02;
+  h.in.odom.pose = Pose2{0.5, -side * off, 0};
+  h.Step();
+  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);  // at the cap, not at 0.75 + 0.15 + ...
+  h.ClearGrid();
+  h.in.odom.pose.theta_rad = std::atan2(side * off, 1.5);  // facing the target
+  h.Steps(3);
+  // Blocked again, beyond the cap: a wall across the whole grid, 0.6 m ahead.
+  auto wall_at_x = [&](double x) {
+    for (int iy = 0; iy < h.in.obstacles.size(); ++iy)
+      h.in.obstacles.set(static_cast<int>((x - h.in.obstacles.origin_x_m) / 0.05), iy, true);
+    h.in.obstacles.occupied_count = static_cast<uint32_t>(h.in.obstacles.size());
+  };
+  wall_at_x(1.1);
+  h.Step();
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);  // no round that would end at once
+  EXPECT_TRUE(h.s.returning_to_leash);
+  EXPECT_EQ(h.out.wheels.v_mps, 0.0);  // the line is 60 deg round: turns toward it first
+  EXPECT_GT(side * h.out.wheels.w_radps, 0.0) << side;
+  h.in.odom.pose.theta_rad = side * M_PI / 2;  // facing the line (the target is still blocked)
+  int rounds = 0, driving = 0;
+  for (int i = 0; i < 20; ++i) {
+    h.Step();
+    if (h.s.phase == Phase::kObstacleAvoidance) ++rounds;
+    if (h.out.wheels.v_mps > 0) ++driving;
+  }
+  EXPECT_EQ(rounds, 0);
+  EXPECT_GT(driving, 15);  // back toward the line
+  EXPECT_TRUE(h.s.returning_to_leash);
+  h.in.odom.pose.y_m = -side * (h.p.contour_leash_m - 0.05);  // back within the leash
+  h.Step();
+  EXPECT_FALSE(h.s.returning_to_leash);
+
+  // Beyond the cap with the way back blocked too (a wall beside it, toward the line): stands.
+  h.in.odom.pose = Pose2{0.5, -side * off, side * M_PI / 2};
+  h.s.returning_to_leash = true;
+  h.ClearGrid();
+  wall_at_x(1.1);
+  for (int ix = 0; ix < h.in.obstacles.size(); ++ix)
+    h.in.obstacles.set(
+        ix, static_cast<int>((-side * (off - 0.5) - h.in.obstacles.origin_y_m) / 0.05), true);
+  int held = 0;
+  for (int i = 0; i < 20; ++i) {
+    h.Step();
+    if (h.s.phase == Phase::kObstacleAvoidance) ++rounds;
+    if (h.s.hold == Reason::kObstacleBlocked && h.out.wheels.v_mps == 0 &&
+        h.out.wheels.w_radps == 0)
+      ++held;
+  }
+  EXPECT_EQ(rounds, 0);
+  EXPECT_EQ(held, 20);
+  h.ClearGrid();  // whoever it was walked on
+  h.Steps(3);
+  EXPECT_EQ(h.s.hold, Reason::kNone);
+}
+
 TEST(PhasesTest, ContourFollowingIsBoundedInTime) {
   Harness h;
   h.ToObstacleAvoidance();
