@@ -281,6 +281,8 @@ class Stepper {
   // Watchdogs of the approach (general positioning + contour following); true if it failed.
   bool PositioningStalled(const Target& t, double distance_m);
   bool TargetDirectionClear(const Target& t, double distance_m) const;
+  // The robot's corridor is free for need_m straight toward the map point (x_m, y_m).
+  bool ClearToward(double x_m, double y_m, double need_m) const;
   // Distance along the arc of `t` to the first obstacle in the corridor (kNoObstacle if none
   // within the look-ahead); from inside the margin, in the body's own sweep.
   double ClearDistance(Twist t) const;
@@ -1091,13 +1093,17 @@ bool Stepper::TargetDirectionClear(const Target& t, double distance_m) const {
   // a piece of furniture. Followed for the full contour_follow_timeout_s, the contour of a
   // person in a corridor led the robot along the wall and through the next door, metres from
   // the target (apartment roam).
+  return ClearToward(t.pose.x_m, t.pose.y_m,
+                     std::min(distance_m, p_.avoid_trigger_distance_m + p_.contour_leave_margin_m));
+}
+
+bool Stepper::ClearToward(double x_m, double y_m, double need_m) const {
   const Pose2 m = Map();
   Pose2 facing = in_.odom.pose;
-  facing.theta_rad = WrapAngle(facing.theta_rad +
-                               std::atan2(t.pose.y_m - m.y_m, t.pose.x_m - m.x_m) - m.theta_rad);
-  const double need = std::min(distance_m, p_.avoid_trigger_distance_m + p_.contour_leave_margin_m);
+  facing.theta_rad =
+      WrapAngle(facing.theta_rad + std::atan2(y_m - m.y_m, x_m - m.x_m) - m.theta_rad);
   return obstacle::DistanceAlongArc(in_.obstacles, facing, p_.contour.speed_mps, 0.0,
-                                    p_.corridor_half_width_m(), need) >= need;
+                                    p_.corridor_half_width_m(), need_m) >= need_m;
 }
 
 Twist Stepper::ReturnToLeash(const Target& t) {
@@ -1111,14 +1117,11 @@ Twist Stepper::ReturnToLeash(const Target& t) {
   const double len2 = lx * lx + ly * ly;
   const double u =
       len2 < 1e-12 ? 0.0 : std::clamp(((m.x_m - ax) * lx + (m.y_m - ay) * ly) / len2, 0.0, 1.0);
-  const double fx = ax + u * lx - m.x_m, fy = ay + u * ly - m.y_m;
+  const double foot_x = ax + u * lx, foot_y = ay + u * ly;
+  const double fx = foot_x - m.x_m, fy = foot_y - m.y_m;
   const double dist = std::hypot(fx, fy);
   const double bearing = WrapAngle(std::atan2(fy, fx) - m.theta_rad);
-  Pose2 facing = in_.odom.pose;
-  facing.theta_rad = WrapAngle(facing.theta_rad + bearing);
-  const double need = std::min(dist, p_.avoid_trigger_distance_m);
-  if (obstacle::DistanceAlongArc(in_.obstacles, facing, p_.contour.speed_mps, 0.0,
-                                 p_.corridor_half_width_m(), need) < need) {
+  if (!ClearToward(foot_x, foot_y, std::min(dist, p_.avoid_trigger_distance_m))) {
     s().hold = Reason::kObstacleBlocked;
     return {};
   }
