@@ -240,7 +240,12 @@ struct Params {
   // seen in the apartment roam, node 10 accepted 2.7 m away, and the robot, pinned there, drove
   // off into the wrong room. On a mission such an answer is confirmed like an ambiguous one
   // (home to the node, localize again there); the map pose is kept if homing fails.
-  double localize_odometry_check_m = 1.5;
+  // 1.0 m, not 1.5 m (sessions 14-22): in the apartment roam, seed 2, node 10 was accepted from
+  // the corridor through a bedroom door 1.59 m from odometry, inside 1.5 m + drift, and the
+  // pinned pose was 1.7 m wrong for two targets. Right answers in the session-22 roams (1000
+  // targets) were at most 1.1 m from odometry, and one disputed wrongly costs only a second
+  // localization at the node its start homing drives to anyway.
+  double localize_odometry_check_m = 1.0;
 
   // Stereo head pan follows the commanded motion.
   double pan_lookahead_s = 1.0;

@@ -70,6 +70,23 @@ TEST(LostTest, ALocalizationNearTrustedOdometryIsBelievedAtOnce) {
   EXPECT_EQ(h.LastEvent(Event::kLocalizationDisputed), nullptr);
 }
 
+// The apartment roam, seed 2: from the corridor the view named node 10 through a bedroom door,
+// 1.59 m from trusted odometry after about 3 m since the pin, inside the old bound of 1.5 m +
+// 0.1 m per metre; believed, the map pose was 1.7 m wrong for two targets. Here nothing was
+// driven since the pin, so 1.3 m is the same margin: such an answer is confirmed by homing.
+TEST(LostTest, ALocalizationThroughADoorwayIsConfirmedByHoming) {
+  Harness h;
+  ToRelocalizingAfterHomingFailure(h);
+  ASSERT_LT(h.s.odom_since_pin_m, 0.5);
+  const Pose2 before = MapPose(h.s, h.in.odom.pose);
+  Answer(h, true, 10, Pose2{before.x_m + 0.35, before.y_m + 1.25, 0});  // 1.3 m away
+  ASSERT_NE(h.LastEvent(Event::kLocalizationDisputed), nullptr);
+  EXPECT_EQ(h.s.phase, Phase::kPoseStabilization);
+  EXPECT_EQ(h.s.confirm_node, 10u);
+  EXPECT_EQ(h.s.current_node, kNoNode);
+  EXPECT_LT(Distance(MapPose(h.s, h.in.odom.pose), before), 1e-9);
+}
+
 TEST(LostTest, ALocalizationFarFromTrustedOdometryIsConfirmedByHoming) {
   Harness h;
   ToRelocalizingAfterHomingFailure(h);
