@@ -68,8 +68,10 @@ struct Params {
   // free floor, and going round a person needs half a metre: further off, the contour is a
   // wall's, and followed on it led the robot through a door beside the edge into a room where
   // it lost its node (apartment roam, seed 5: timeouts at targets 90 and 13/21 of two runs).
-  // 0: no leash. Not on the first leg of a route from a pose guess (the lost robot's): that
-  // line is no taught edge (Stepper::OffTheLeash).
+  // 0: no leash. Not on the first leg of a route from a pose guess (the lost robot's), nor on
+  // an approach that began farther than this from its leg's edge (a route replanned from where
+  // the robot stood): those lines are no taught edge (Stepper::OffTheLeash,
+  // Stepper::ApproachOnTaughtEdge).
   double contour_leash_m = 0.7;
   // A round that begins near or beyond the leash (back from the other way round, blocked again)
   // may lead this much farther off than where it began before it is given up too, but never

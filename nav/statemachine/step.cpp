@@ -270,6 +270,14 @@ class Stepper {
   // The farthest off the approach's line a round that began `entry_offset_m` off may lead
   // (infinity: no leash on this leg).
   double LeashLimit(double entry_offset_m) const;
+  // Whether the approach began within contour_leash_m of its leg's taught edge (the segment
+  // from the node before it to its target). A route replanned from wherever the robot stood
+  // when its node was not recognised (State::fallback_node) leaves from there, not from a node:
+  // its first line may run through a wall, as the lost robot's does, and is no edge to leash to
+  // (apartment roam, seed 2, target 157: relocalized in the bare bedroom 1.7 m from node 6, the
+  // leash measured from a line through the bedroom's wall turned every round back, and the
+  // robot paced the wall for 65 s).
+  bool ApproachOnTaughtEdge() const;
   // GENERAL_POSITIONING beyond that limit and blocked: the command back toward the line
   // (State::returning_to_leash), or a hold where that way is blocked too.
   Twist ReturnToLeash(const Target& t);
@@ -1161,9 +1169,24 @@ bool Stepper::OffTheLeash(const Target& t) const {
   return LeashOffset(t) > LeashLimit(out_.state.avoid_entry_offset_m);
 }
 
+bool Stepper::ApproachOnTaughtEdge() const {
+  // The leg runs from the node before it (the route's start for leg 0) to its target.
+  const State& st = out_.state;
+  if (st.leg_index < 0 || st.leg_index >= st.route.num_legs) return false;
+  const Pose2& a = st.leg_index == 0 ? st.route.start_pose
+                                     : st.route.legs[static_cast<size_t>(st.leg_index - 1)].target;
+  const Pose2& b = st.route.legs[static_cast<size_t>(st.leg_index)].target;
+  const double lx = b.x_m - a.x_m, ly = b.y_m - a.y_m;
+  const double px = st.approach_from_x_m - a.x_m, py = st.approach_from_y_m - a.y_m;
+  const double len2 = lx * lx + ly * ly;
+  const double u = len2 < 1e-12 ? 0 : std::clamp((px * lx + py * ly) / len2, 0.0, 1.0);
+  return std::hypot(px - u * lx, py - u * ly) <= p_.contour_leash_m;
+}
+
 double Stepper::LeashLimit(double entry_offset_m) const {
   const State& st = out_.state;
-  if (p_.contour_leash_m <= 0 || (st.on_recovery_route && st.leg_index == 0))
+  if (p_.contour_leash_m <= 0 || (st.on_recovery_route && st.leg_index == 0) ||
+      !ApproachOnTaughtEdge())
     return std::numeric_limits<double>::infinity();
   return std::min(std::max(p_.contour_leash_m, entry_offset_m + p_.contour_leash_slack_m),
                   p_.contour_leash_m + p_.contour_leash_slack_m);

@@ -482,6 +482,29 @@ TEST(PhasesTest, TheLeashAllowanceDoesNotGrowRoundByRound) {
   EXPECT_EQ(h.s.hold, Reason::kNone);
 }
 
+// A route replanned from the node the robot last stood at, when relocalizing recognised nothing,
+// leaves from wherever the robot stands (apartment roam, seed 2, target 157: in the bare bedroom,
+// 1.7 m from node 6 through its wall). That first line is no taught edge: no leash on it.
+TEST(PhasesTest, AnApproachThatBeginsOffItsEdgeHasNoLeash) {
+  Harness h;
+  h.p.stabilize_at_start = false;
+  h.ToPlanning(2);
+  Route r = h.OneLegRoute(Pose2{2, 0, 0});
+  r.start_pose = Pose2{2, 1.5, 0};  // the edge runs from (2, 1.5) to (2, 0), 2 m from the robot
+  h.SendRoute(r);
+  h.Steps(h.p.align_hold_cycles);
+  ASSERT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  h.PutWallAhead(0.6);
+  h.WaitForObstacleAvoidance();
+  const int side = h.s.avoid_side;
+  for (double off : {0.6, 1.0, 1.5}) {  // along the wall, beyond leash and cap
+    h.in.odom.pose = Pose2{0, -side * off, 0};
+    h.Step();
+    EXPECT_EQ(h.s.phase, Phase::kObstacleAvoidance) << off;
+    EXPECT_EQ(h.s.avoid_side, side) << off;
+  }
+}
+
 TEST(PhasesTest, ContourFollowingIsBoundedInTime) {
   Harness h;
   h.ToObstacleAvoidance();
