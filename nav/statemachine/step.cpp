@@ -67,6 +67,18 @@ Target CurrentTarget(const State& s) {
   return t;
 }
 
+// The point of the segment from (ax, ay) to (bx, by) nearest to (px, py).
+struct Point {
+  double x_m, y_m;
+};
+Point NearestOnSegment(double ax, double ay, double bx, double by, double px, double py) {
+  const double lx = bx - ax, ly = by - ay;
+  const double len2 = lx * lx + ly * ly;
+  const double u =
+      len2 < 1e-12 ? 0.0 : std::clamp(((px - ax) * lx + (py - ay) * ly) / len2, 0.0, 1.0);
+  return Point{ax + u * lx, ay + u * ly};
+}
+
 bool Fresh(bool valid, Timestamp stamp, Timestamp now, double timeout_s) {
   return valid && ToSeconds(now - stamp) <= timeout_s;
 }
@@ -1120,12 +1132,9 @@ Twist Stepper::ReturnToLeash(const Target& t) {
   // door), stand: whoever it is walks on, and a wall ends the approach by its no-progress
   // watchdog, which relocalizes.
   const Pose2 m = Map();
-  const double ax = s().approach_from_x_m, ay = s().approach_from_y_m;
-  const double lx = t.pose.x_m - ax, ly = t.pose.y_m - ay;
-  const double len2 = lx * lx + ly * ly;
-  const double u =
-      len2 < 1e-12 ? 0.0 : std::clamp(((m.x_m - ax) * lx + (m.y_m - ay) * ly) / len2, 0.0, 1.0);
-  const double foot_x = ax + u * lx, foot_y = ay + u * ly;
+  const Point foot = NearestOnSegment(s().approach_from_x_m, s().approach_from_y_m, t.pose.x_m,
+                                      t.pose.y_m, m.x_m, m.y_m);
+  const double foot_x = foot.x_m, foot_y = foot.y_m;
   const double fx = foot_x - m.x_m, fy = foot_y - m.y_m;
   const double dist = std::hypot(fx, fy);
   const double bearing = WrapAngle(std::atan2(fy, fx) - m.theta_rad);
@@ -1176,11 +1185,10 @@ bool Stepper::ApproachOnTaughtEdge() const {
   const Pose2& a = st.leg_index == 0 ? st.route.start_pose
                                      : st.route.legs[static_cast<size_t>(st.leg_index - 1)].target;
   const Pose2& b = st.route.legs[static_cast<size_t>(st.leg_index)].target;
-  const double lx = b.x_m - a.x_m, ly = b.y_m - a.y_m;
-  const double px = st.approach_from_x_m - a.x_m, py = st.approach_from_y_m - a.y_m;
-  const double len2 = lx * lx + ly * ly;
-  const double u = len2 < 1e-12 ? 0 : std::clamp((px * lx + py * ly) / len2, 0.0, 1.0);
-  return std::hypot(px - u * lx, py - u * ly) <= p_.contour_leash_m;
+  const Point foot =
+      NearestOnSegment(a.x_m, a.y_m, b.x_m, b.y_m, st.approach_from_x_m, st.approach_from_y_m);
+  return std::hypot(st.approach_from_x_m - foot.x_m, st.approach_from_y_m - foot.y_m) <=
+         p_.contour_leash_m;
 }
 
 double Stepper::LeashLimit(double entry_offset_m) const {
