@@ -1134,11 +1134,10 @@ Twist Stepper::ReturnToLeash(const Target& t) {
   const Pose2 m = Map();
   const Point foot = NearestOnSegment(s().approach_from_x_m, s().approach_from_y_m, t.pose.x_m,
                                       t.pose.y_m, m.x_m, m.y_m);
-  const double foot_x = foot.x_m, foot_y = foot.y_m;
-  const double fx = foot_x - m.x_m, fy = foot_y - m.y_m;
+  const double fx = foot.x_m - m.x_m, fy = foot.y_m - m.y_m;
   const double dist = std::hypot(fx, fy);
   const double bearing = WrapAngle(std::atan2(fy, fx) - m.theta_rad);
-  if (!ClearToward(foot_x, foot_y, std::min(dist, p_.avoid_trigger_distance_m))) {
+  if (!ClearToward(foot.x_m, foot.y_m, std::min(dist, p_.avoid_trigger_distance_m))) {
     s().hold = Reason::kObstacleBlocked;
     return {};
   }
