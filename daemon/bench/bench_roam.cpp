@@ -1,5 +1,6 @@
 // `omninav-bench roam --world FILE [--targets N] [--people N] [--lighting day|night|cycle]
 //  [--seed S] [--nodes N] [--light-period S] [--stereo-fps F] [--plateau-after S]
+//  [--side-limit MPS]
 //  [--json FILE] [--out DIR]
 //  [--db FILE] [--quiet] [--verbose] [--trace-homing] [--trace-motion FROM,TO]`
 //
@@ -40,10 +41,11 @@ double Percentile(std::vector<double> v, double q) {
 }
 
 int RunRoam(const std::vector<std::string>& argv) {
-  auto args = Args::Parse(argv,
-                          {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out",
-                           "db", "light-period", "stereo-fps", "trace-motion", "plateau-after"},
-                          {"quiet", "verbose", "trace-homing"});
+  auto args =
+      Args::Parse(argv,
+                  {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out", "db",
+                   "light-period", "stereo-fps", "trace-motion", "plateau-after", "side-limit"},
+                  {"quiet", "verbose", "trace-homing"});
   if (!args.ok()) {
     std::fprintf(stderr, "roam: %s\n", args.status().message().c_str());
     return 2;
@@ -52,7 +54,7 @@ int RunRoam(const std::vector<std::string>& argv) {
     std::fprintf(stderr,
                  "usage: omninav-bench roam --world FILE [--targets N] [--people N] "
                  "[--lighting day|night|cycle] [--seed S] [--nodes N] [--light-period S] "
-                 "[--stereo-fps F] [--trace-motion FROM,TO] [--plateau-after S] "
+                 "[--stereo-fps F] [--trace-motion FROM,TO] [--plateau-after S] [--side-limit MPS] "
                  "[--json FILE] [--out DIR] "
                  "[--db FILE] [--quiet] [--verbose] [--trace-homing]\n");
     return 2;
@@ -87,15 +89,22 @@ int RunRoam(const std::vector<std::string>& argv) {
     }
     mo.light_period_s = *period;
   }
-  if (args->has("plateau-after")) {  // sm::Params::homing_plateau_after_s (0: off; default 20)
-    const auto after = args->num("plateau-after", 0);
-    if (!after.ok() || !(*after >= 0) || !std::isfinite(*after)) {
-      std::fprintf(stderr, "roam: --plateau-after takes seconds >= 0, not \"%s\"\n",
-                   args->str("plateau-after").c_str());
-      return 2;
+  // A finite number >= 0 for an optional flag, into *out; false (after saying why) otherwise.
+  auto non_negative = [&](const char* flag, const char* unit, double* out) {
+    if (!args->has(flag)) return true;
+    const auto v = args->num(flag, 0);
+    if (!v.ok() || !(*v >= 0) || !std::isfinite(*v)) {
+      std::fprintf(stderr, "roam: --%s takes %s >= 0, not \"%s\"\n", flag, unit,
+                   args->str(flag).c_str());
+      return false;
     }
-    mo.plateau_after_s = *after;
-  }
+    *out = *v;
+    return true;
+  };
+  // sm::Params::homing_plateau_after_s (0: off; default 20) and side_limit_speed_mps (0: off).
+  if (!non_negative("plateau-after", "seconds", &mo.plateau_after_s) ||
+      !non_negative("side-limit", "m/s", &mo.side_limit_speed_mps))
+    return 2;
   mo.targets = static_cast<int>(*targets);
   mo.seed = static_cast<uint64_t>(*seed);
   mo.max_nodes = static_cast<int>(*nodes);
@@ -222,6 +231,7 @@ int RunRoam(const std::vector<std::string>& argv) {
   j["speed_vs_real_time"] = wall_s > 0 ? sim_s / wall_s : 0.0;
   j["cpu_seconds"] = cpu_s;
   j["speed_vs_cpu_time"] = cpu_s > 0 ? sim_s / cpu_s : 0.0;
+  j["side_limited_seconds"] = m.side_limited_s;
   j["cpu_split_seconds"] = {{"vision", m.cpu_vision_s},
                             {"stereo", m.cpu_stereo_s},
                             {"can", m.cpu_can_s},

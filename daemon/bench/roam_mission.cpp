@@ -107,6 +107,7 @@ sm::Params MissionParams() {
 RoamMission::RoamMission(std::unique_ptr<RoamRobot> robot, const MissionOptions& options)
     : robot_(std::move(robot)), opt_(options), params_(MissionParams()) {
   params_.homing_plateau_after_s = options.plateau_after_s;
+  params_.side_limit_speed_mps = options.side_limit_speed_mps;
   rng_state_ = options.seed * 0x2545F4914F6CDD1Dull + 17;
 }
 
@@ -396,6 +397,7 @@ void RoamMission::Cycle() {
   }
   out_ = sm::Step(state_, in_, robot_->now(), params_);
   state_ = out_.state;
+  if (out_.side_limited) side_limited_s += kCycleS;
   for (const sm::Effect& e : out_.effects) HandleEffect(e);
   if (in_.localization.request_id != 0 && state_.pending_localize_request == 0)
     in_.localization = sm::LocalizationInput{};
@@ -414,7 +416,7 @@ void RoamMission::Cycle() {
     const RoamRobot::Contact& c = robot_->contacts()[contacts_logged_++];
     if (!log) continue;
     const std::string p = PhaseLabel(state_);
-    char line[400];
+    char line[420];
     if (!c.person) {
       std::snprintf(line, sizeof line,
                     "  CONTACT with a wall/box at %.2f s, robot at (%.2f, %.2f) %.2f m/s, %s",
@@ -426,10 +428,10 @@ void RoamMission::Cycle() {
           line, sizeof line,
           "  CONTACT with a person at %.2f s, robot at (%.2f, %.2f) %.2f m/s (%.2f m/s toward), "
           "person at %.0f deg closing %.2f m/s (1 s before at %.0f deg; gap closed by robot %.2f "
-          "m, person %.2f m), %d grid cells there, head at %.0f deg, %s%s%s",
+          "m, person %.2f m), %d grid cells there (%d moving), head at %.0f deg, %s%s%s",
           c.t_s, c.x_m, c.y_m, c.robot_speed_mps, c.toward_mps, c.bearing_rad * 180 / M_PI,
           c.person_toward_mps, c.bearing_before_rad * 180 / M_PI, c.closed.robot_m,
-          c.closed.person_m, c.grid_cells, c.pan_rad * 180 / M_PI, p.c_str(),
+          c.closed.person_m, c.grid_cells, c.moving_cells, c.pan_rad * 180 / M_PI, p.c_str(),
           c.robot_caused ? "" : " (walked into the robot)",
           c.robot_caused == c.robot_caused_instant
               ? ""

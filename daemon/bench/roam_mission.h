@@ -40,6 +40,7 @@ struct MissionOptions {
   Lighting lighting = Lighting::kCycle;
   double light_period_s = 60.0;  // kCycle: day and night swap this often (sim time)
   double plateau_after_s = 20;   // sm::Params::homing_plateau_after_s (0: off, see MissionParams)
+  double side_limit_speed_mps = sm::Params{}.side_limit_speed_mps;  // 0: off (Params)
   double target_timeout_s = 240.0;
   double dedupe_radius_m = 0.3;
   double reach_tolerance_m = 0.10;  // "reached": true pose this close to the taught pose
@@ -119,6 +120,8 @@ class RoamMission {
   // ticks, step. On the shared machine the CPU split is the meaningful one.
   double wall_vision_s = 0, wall_stereo_s = 0, wall_can_s = 0, wall_step_s = 0;
   double cpu_vision_s = 0, cpu_stereo_s = 0, cpu_can_s = 0, cpu_step_s = 0;
+  // Simulated seconds the speed limit beside the robot held it (sm::StepOutput::side_limited).
+  double side_limited_s = 0;
 
   RoamRobot& robot() { return *robot_; }
   const std::vector<TaughtNode>& nodes() const { return nodes_; }

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "daemon/services/sim_stereo_mount.h"
-#include "nav/obstacle/path_queries.h"
 
 namespace omninav::roam {
 namespace {
@@ -230,6 +230,8 @@ void RoamRobot::IntegratePose() {
       c.bearing_rad = bearing_rad;
       c.robot_caused = robot_caused;
       c.grid_cells = GridCellsNear(p.position, world_.people.radius_m + 0.05);
+      c.moving_cells =
+          GridCellsNear(p.position, world_.people.radius_m + 0.05, obstacle::CellKind::kMoving);
       c.pan_rad = last_pan_rad_;
       c.robot_caused_instant = instant;
       c.closed = closed;
@@ -268,7 +270,7 @@ Result<FeatureSet> RoamRobot::CaptureFeatures(cv::Mat* panorama) {
   return extractor_->Extract(pano_, unwrapper_->geometry());
 }
 
-int RoamRobot::GridCellsNear(sim::Vec2 at, double radius_m) const {
+int RoamRobot::GridCellsNear(sim::Vec2 at, double radius_m, obstacle::CellKind kind) const {
   // World -> robot frame (true pose) -> odometry frame (the robot's own pose estimate).
   const double wx = at.x - pose_.x_m, wy = at.y - pose_.y_m;
   const double c = std::cos(pose_.heading_rad), s = std::sin(pose_.heading_rad);
@@ -276,7 +278,8 @@ int RoamRobot::GridCellsNear(sim::Vec2 at, double radius_m) const {
   const motor::Odometry od = master_->odometry();
   const double ox = od.x_m + std::cos(od.theta_rad) * rx - std::sin(od.theta_rad) * ry;
   const double oy = od.y_m + std::sin(od.theta_rad) * rx + std::cos(od.theta_rad) * ry;
-  return obstacle::OccupiedCellsInDisc(mapper_->Snapshot(), ox, oy, radius_m);
+  return obstacle::OccupiedCellsInDisc(mapper_->Snapshot(), ox, oy, radius_m,
+                                       std::numeric_limits<int>::max(), kind);
 }
 
 Status RoamRobot::CaptureStereo(double pan_rad) {

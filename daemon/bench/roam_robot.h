@@ -33,6 +33,7 @@
 #include "drivers/sim/people.h"
 #include "drivers/sim/stereo_renderer.h"
 #include "drivers/sim/world.h"
+#include "nav/obstacle/path_queries.h"
 #include "nav/obstacle/stereo_obstacles.h"
 #include "nav/vision/feature_extractor.h"
 #include "nav/vision/panorama.h"
@@ -133,6 +134,7 @@ class RoamRobot {
     // What the robot knew: occupied grid cells within the person's radius + 5 cm of the person
     // (the grid's odometry frame, placed through the robot's own pose) and the head's last pan.
     int grid_cells = 0;
+    int moving_cells = 0;  // of those, moving (obstacle::GridParams::moving_window_s)
     double pan_rad = 0;
     bool robot_caused_instant = false;  // RobotCausedInstant()
     GapClosed closed;                   // over the last kJudgeWindowS
@@ -172,7 +174,8 @@ class RoamRobot {
   std::vector<sim::PersonState> AllPeople();
   void IntegratePose();
   // Occupied cells of the obstacle grid within radius_m of world point `at` (see Contact).
-  int GridCellsNear(sim::Vec2 at, double radius_m) const;
+  int GridCellsNear(sim::Vec2 at, double radius_m,
+                    obstacle::CellKind kind = obstacle::CellKind::kOccupied) const;
 
   sim::World world_;
   RobotOptions opt_;

@@ -143,9 +143,9 @@ struct NavConfig {
   int homing_plateau_frames = 10;
   // ... only at a node whose own view had fewer positive matches than this (0: any node).
   int homing_plateau_max_reference_matches = 40;
-  // GENERAL_POSITIONING's speed limit while something stands beside the robot (0: off;
-  // sm::Params::side_limit_speed_mps says why).
-  double side_limit_speed_mps = 0.0;
+  // GENERAL_POSITIONING's speed limit while someone the stereo grid saw come there (a moving
+  // cell) is beside the robot (0: off; sm::Params::side_limit_speed_mps says why).
+  double side_limit_speed_mps = 0.2;
   double k_alpha = -2.0;            // Eq. 4: v = exp(k_alpha * alpha^2) |v|, k_alpha < 0
   double gain_alpha = 1.2;          // Eq. 4: omega = K_alpha * alpha
   double min_waypoint_score = 0.5;  // entropy score below which a node is a poor waypoint

@@ -26,10 +26,31 @@ Status GridParams::Validate() const {
   if (!(recentre_distance_m > 0 && recentre_distance_m < 0.5 * kSnapshotCells * cell_m)) {
     return Status::Invalid("obstacle grid: recentre_distance_m");
   }
+  if (!std::isfinite(moving_window_s) || !(moving_free_range_m >= 0)) {
+    return Status::Invalid("obstacle grid: moving_window_s / moving_free_range_m");
+  }
   return Status::Ok();
 }
 
-LocalGrid::LocalGrid(const GridParams& params) : params_(params) {}
+LocalGrid::LocalGrid(const GridParams& params) : params_(params) {
+  free_age_s_.fill(kNeverSeenFree);
+}
+
+template <typename T>
+void LocalGrid::Shift(std::array<T, kCells * kCells>& cells, int dx, int dy, T outside) {
+  std::array<T, kCells * kCells> shifted;
+  shifted.fill(outside);
+  for (int iy = 0; iy < kCells; ++iy) {
+    const int sy = iy + dy;
+    if (sy < 0 || sy >= kCells) continue;
+    for (int ix = 0; ix < kCells; ++ix) {
+      const int sx = ix + dx;
+      if (sx < 0 || sx >= kCells) continue;
+      shifted[Index(ix, iy)] = cells[Index(sx, sy)];
+    }
+  }
+  cells = shifted;
+}
 
 bool LocalGrid::CellOf(double x, double y, int& ix, int& iy) const {
   ix = static_cast<int>(std::floor(x / params_.cell_m)) - origin_ix_;
@@ -50,17 +71,9 @@ void LocalGrid::Recentre(const Pose2& robot) {
   const double off = std::hypot(want_x - origin_ix_, want_y - origin_iy_) * params_.cell_m;
   if (off < params_.recentre_distance_m) return;
   const int dx = want_x - origin_ix_, dy = want_y - origin_iy_;
-  scratch_.fill(0.0f);
-  for (int iy = 0; iy < kCells; ++iy) {
-    const int sy = iy + dy;
-    if (sy < 0 || sy >= kCells) continue;
-    for (int ix = 0; ix < kCells; ++ix) {
-      const int sx = ix + dx;
-      if (sx < 0 || sx >= kCells) continue;
-      scratch_[Index(ix, iy)] = evidence_[Index(sx, sy)];
-    }
-  }
-  evidence_ = scratch_;
+  Shift(evidence_, dx, dy, 0.0f);
+  Shift(free_age_s_, dx, dy, kNeverSeenFree);
+  Shift(moving_, dx, dy, uint8_t{0});
   origin_ix_ = want_x;
   origin_iy_ = want_y;
 }
@@ -71,6 +84,8 @@ void LocalGrid::Decay(Timestamp stamp) {
     if (dt > 0) {
       const float k = static_cast<float>(std::exp(-dt / params_.decay_time_constant_s));
       for (float& e : evidence_) e *= k;
+      const float age = static_cast<float>(dt);
+      for (float& a : free_age_s_) a = std::min(kNeverSeenFree, a + age);
     }
   }
   if (!has_stamp_ || stamp > last_stamp_) last_stamp_ = stamp;
@@ -126,25 +141,49 @@ void LocalGrid::Integrate(const Point3* points, size_t count, const Pose2& robot
   const float max_e = static_cast<float>(params_.max_evidence);
   const float hit = static_cast<float>(params_.hit_evidence);
   const float miss = static_cast<float>(params_.miss_factor);
+  // How far each viewing direction was seen clear: to the farthest point, short of the nearest
+  // obstacle.
+  auto clear_to = [&](int b) {
+    return std::min(double{farthest_seen[static_cast<size_t>(b)]},
+                    double{nearest_obstacle[static_cast<size_t>(b)]} - params_.cell_m);
+  };
+  // Floor seen there in the open, for moving cells: every direction within a cell's width either
+  // side is clear a cell beyond it, inside the view. A cell at a wall's face seen at a grazing
+  // angle, or at a jamb's end, is passed by some rays but not all: the wall is met short of it
+  // a little to one side. Without this the roam's door jambs and box edges became "moving"
+  // when the robot saw them from a new angle (apartment, no people, session 24).
+  auto OpenAround = [&](int b, double range) {
+    const int k =
+        std::max(1, static_cast<int>(std::ceil(std::atan2(params_.cell_m, range) / bin_width)));
+    if (b - k < 0 || b + k >= kViewBins) return false;
+    for (int j = b - k; j <= b + k; ++j)
+      if (!(range + 2 * params_.cell_m < clear_to(j))) return false;
+    return true;
+  };
+  const float occupied = static_cast<float>(params_.occupied_evidence);
+  const float window = static_cast<float>(params_.moving_window_s);
   for (int iy = 0; iy < kCells; ++iy) {
     for (int ix = 0; ix < kCells; ++ix) {
       const size_t i = Index(ix, iy);
       if (counts_[i] >= params_.min_points_per_cell) {
+        // Newly occupied where the floor was seen a moment ago: something came in.
+        if (evidence_[i] < occupied && window > 0 && free_age_s_[i] <= window) moving_[i] = 1;
         evidence_[i] = std::min(max_e, evidence_[i] + hit);
         continue;
       }
-      if (evidence_[i] == 0.0f) continue;
       const double dx = (origin_ix_ + ix + 0.5) * params_.cell_m - ox;
       const double dy = (origin_iy_ + iy + 0.5) * params_.cell_m - oy;
-      const double a = WrapAngle(std::atan2(dy, dx) - yaw_odom) + view.half_angle_rad;
-      const int b = static_cast<int>(std::floor(a / bin_width));
-      if (b < 0 || b >= kViewBins) continue;
       const double range = std::hypot(dx, dy);
-      // Seen through: something farther was visible in this direction, nothing nearer blocked.
-      const double clear_to =
-          std::min(double{farthest_seen[static_cast<size_t>(b)]},
-                   double{nearest_obstacle[static_cast<size_t>(b)]} - params_.cell_m);
-      if (range + params_.cell_m < clear_to && range < view.max_range_m) evidence_[i] *= miss;
+      if (range < view.max_range_m) {
+        const double a = WrapAngle(std::atan2(dy, dx) - yaw_odom) + view.half_angle_rad;
+        const int b = static_cast<int>(std::floor(a / bin_width));
+        // Seen through: something farther was visible in this direction, nothing nearer blocked.
+        if (b >= 0 && b < kViewBins && range + params_.cell_m < clear_to(b)) {
+          evidence_[i] *= miss;
+          if (range <= params_.moving_free_range_m && OpenAround(b, range)) free_age_s_[i] = 0.0f;
+        }
+      }
+      if (evidence_[i] < occupied) moving_[i] = 0;
     }
   }
 }
@@ -164,6 +203,7 @@ ObstacleSnapshot LocalGrid::Snapshot() const {
     for (int ix = 0; ix < kCells; ++ix) {
       if (evidence_[Index(ix, iy)] >= thr) {
         snap.set(ix, iy, true);
+        snap.set_moving(ix, iy, moving_[Index(ix, iy)] != 0);
         ++snap.occupied_count;
       }
     }

@@ -9,6 +9,12 @@
 // Points count as obstacles only between min_obstacle_height_m and max_obstacle_height_m above
 // the floor: the floor itself is free space, and what is above the robot cannot be hit.
 //
+// A cell is also marked *moving* when it becomes occupied where the floor was seen, within
+// moving_free_range_m of the camera, less than moving_window_s before: something came there
+// (a person walking), as opposed to a wall or furniture, which is occupied from the first look.
+// The mark lasts while the cell stays occupied. The state machine's speed limit beside the
+// robot reads it (sm::Params::side_limit_*): it slows for people, not for door jambs.
+//
 // Thread-safety: one owner, the obstacle thread. Its Snapshot() is what crosses to the control
 // thread (through Latest<ObstacleSnapshot>). Integrate() does not allocate.
 #pragma once
@@ -37,6 +43,10 @@ struct GridParams {
   double decay_time_constant_s = 4.0;
   double miss_factor = 0.25;         // a cell seen through in a frame keeps this share
   double recentre_distance_m = 0.4;  // recentre when the robot is this far from the centre
+  // Moving cells (above). The range bound keeps far stereo noise (a wall's depth jitters by
+  // centimetres at 3 m) from marking static cells; <= 0 window: no cell is ever moving.
+  double moving_window_s = 2.0;
+  double moving_free_range_m = 2.5;
   Status Validate() const;
 };
 
@@ -61,12 +71,16 @@ class LocalGrid {
 
   ObstacleSnapshot Snapshot() const;
   float evidence(int ix, int iy) const { return evidence_[Index(ix, iy)]; }
+  bool moving(int ix, int iy) const { return moving_[Index(ix, iy)] != 0; }
   double origin_x_m() const { return origin_ix_ * params_.cell_m; }
   double origin_y_m() const { return origin_iy_ * params_.cell_m; }
   const GridParams& params() const { return params_; }
 
  private:
+  static constexpr float kNeverSeenFree = 1e9f;
   static size_t Index(int ix, int iy) { return static_cast<size_t>(iy * kCells + ix); }
+  template <typename T>
+  void Shift(std::array<T, kCells * kCells>& cells, int dx, int dy, T outside);
   void Recentre(const Pose2& robot);
   void Decay(Timestamp stamp);
   // Cell of an odometry-frame point; false outside the grid.
@@ -79,7 +93,10 @@ class LocalGrid {
   double view_heading_rad_ = 0, view_half_angle_rad_ = 0;  // of the newest frame (Snapshot)
   bool has_stamp_ = false;
   std::array<float, kCells * kCells> evidence_{};
-  std::array<float, kCells * kCells> scratch_{};    // recentring
+  // Seconds since each cell was last seen through within moving_free_range_m (kNeverSeenFree
+  // when never), and whether it is moving (above).
+  std::array<float, kCells * kCells> free_age_s_;
+  std::array<uint8_t, kCells * kCells> moving_{};
   std::array<uint16_t, kCells * kCells> counts_{};  // per-frame point counts
 };
 

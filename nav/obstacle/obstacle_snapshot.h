@@ -39,6 +39,9 @@ struct ObstacleSnapshot {
   double view_heading_rad = 0;
   double view_half_angle_rad = 0;
   std::array<uint64_t, kSnapshotWords> bits{};
+  // Occupied cells the grid saw something come into (obstacle::GridParams::moving_window_s): a
+  // subset of the occupied ones.
+  std::array<uint64_t, kSnapshotWords> moving_bits{};
 
   static constexpr int size() { return kSnapshotCells; }
   bool occupied(int ix, int iy) const {
@@ -46,13 +49,13 @@ struct ObstacleSnapshot {
     const int i = iy * kSnapshotCells + ix;
     return (bits[static_cast<size_t>(i / 64)] >> (i % 64)) & 1u;
   }
-  void set(int ix, int iy, bool on) {
-    if (ix < 0 || iy < 0 || ix >= kSnapshotCells || iy >= kSnapshotCells) return;
+  bool moving(int ix, int iy) const {
+    if (ix < 0 || iy < 0 || ix >= kSnapshotCells || iy >= kSnapshotCells) return false;
     const int i = iy * kSnapshotCells + ix;
-    const uint64_t m = uint64_t{1} << (i % 64);
-    auto& w = bits[static_cast<size_t>(i / 64)];
-    w = on ? (w | m) : (w & ~m);
+    return (moving_bits[static_cast<size_t>(i / 64)] >> (i % 64)) & 1u;
   }
+  void set(int ix, int iy, bool on) { Set(bits, ix, iy, on); }
+  void set_moving(int ix, int iy, bool on) { Set(moving_bits, ix, iy, on); }
   // Cells outside the grid are unknown and reported free: the grid covers the look-ahead.
   bool OccupiedAt(double x_odom_m, double y_odom_m) const {
     const double fx = (x_odom_m - origin_x_m) / cell_m;
@@ -62,6 +65,15 @@ struct ObstacleSnapshot {
   }
   double CellCentreX(int ix) const { return origin_x_m + (ix + 0.5) * cell_m; }
   double CellCentreY(int iy) const { return origin_y_m + (iy + 0.5) * cell_m; }
+
+ private:
+  static void Set(std::array<uint64_t, kSnapshotWords>& words, int ix, int iy, bool on) {
+    if (ix < 0 || iy < 0 || ix >= kSnapshotCells || iy >= kSnapshotCells) return;
+    const int i = iy * kSnapshotCells + ix;
+    const uint64_t m = uint64_t{1} << (i % 64);
+    auto& w = words[static_cast<size_t>(i / 64)];
+    w = on ? (w | m) : (w & ~m);
+  }
 };
 
 static_assert(std::is_trivially_copyable_v<ObstacleSnapshot>);

@@ -12,7 +12,7 @@ constexpr double kTinySpeed = 1e-3;
 }  // namespace
 
 int OccupiedCellsInDisc(const ObstacleSnapshot& grid, double cx, double cy, double radius,
-                        int stop_at) {
+                        int stop_at, CellKind kind) {
   const double cell = grid.cell_m;
   const int ix0 = static_cast<int>(std::floor((cx - radius - grid.origin_x_m) / cell));
   const int ix1 = static_cast<int>(std::floor((cx + radius - grid.origin_x_m) / cell));
@@ -22,6 +22,7 @@ int OccupiedCellsInDisc(const ObstacleSnapshot& grid, double cx, double cy, doub
   for (int iy = std::max(iy0, 0); iy <= std::min(iy1, kSnapshotCells - 1); ++iy) {
     for (int ix = std::max(ix0, 0); ix <= std::min(ix1, kSnapshotCells - 1); ++ix) {
       if (!grid.occupied(ix, iy)) continue;
+      if (kind == CellKind::kMoving && !grid.moving(ix, iy)) continue;
       const double dx = grid.CellCentreX(ix) - cx, dy = grid.CellCentreY(iy) - cy;
       if (dx * dx + dy * dy <= radius * radius && ++n >= stop_at) return n;
     }
@@ -62,7 +63,7 @@ double DistanceAlongArc(const ObstacleSnapshot& grid, const Pose2& robot, double
 }
 
 double NearestInSector(const ObstacleSnapshot& grid, const Pose2& robot, double min_bearing_rad,
-                       double max_bearing_rad, double max_range_m) {
+                       double max_bearing_rad, double max_range_m, CellKind kind) {
   if (grid.occupied_count == 0) return kNoObstacle;
   const double cell = grid.cell_m;
   const int ix0 =
@@ -79,6 +80,7 @@ double NearestInSector(const ObstacleSnapshot& grid, const Pose2& robot, double 
   for (int iy = iy0; iy <= iy1; ++iy) {
     for (int ix = ix0; ix <= ix1; ++ix) {
       if (!grid.occupied(ix, iy)) continue;
+      if (kind == CellKind::kMoving && !grid.moving(ix, iy)) continue;
       const double dx = grid.CellCentreX(ix) - robot.x_m, dy = grid.CellCentreY(iy) - robot.y_m;
       const double r = std::hypot(dx, dy);
       if (r > max_range_m || r >= best) continue;

@@ -25,8 +25,12 @@ struct Twist {
 
 // Occupied cells whose centres lie within radius_m of (cx_m, cy_m) (odometry frame), counting
 // stops at stop_at (1: "is anything there"). Only the disc's bounding cells are visited.
+// Which cells count: all occupied ones, or only the moving ones (ObstacleSnapshot::moving).
+enum class CellKind { kOccupied, kMoving };
+
 int OccupiedCellsInDisc(const ObstacleSnapshot& grid, double cx_m, double cy_m, double radius_m,
-                        int stop_at = std::numeric_limits<int>::max());
+                        int stop_at = std::numeric_limits<int>::max(),
+                        CellKind kind = CellKind::kOccupied);
 
 // Distance (m) the robot centre travels along the arc of (v, w) before a corridor of
 // `half_width_m` either side of the path meets an occupied cell; kNoObstacle if the corridor is
@@ -39,7 +43,8 @@ double DistanceAlongArc(const ObstacleSnapshot& grid, const Pose2& robot, double
 // in [min_bearing_rad, max_bearing_rad] (both in (-pi, pi], min <= max) within max_range_m;
 // kNoObstacle if none.
 double NearestInSector(const ObstacleSnapshot& grid, const Pose2& robot, double min_bearing_rad,
-                       double max_bearing_rad, double max_range_m);
+                       double max_bearing_rad, double max_range_m,
+                       CellKind kind = CellKind::kOccupied);
 
 // Speed factor in [0, 1]: 0 at or below stop_m, 1 at or beyond slow_m, linear in between. The
 // trajectory constraint of the cost map: the state machine scales its forward speed by this.

@@ -302,22 +302,21 @@ struct Params {
   double near_sector_half_angle_rad = 0.70;
   double near_stop_range_m = 0.45;
   double near_slow_range_m = 0.75;
-  // Beside the robot, as a collision monitor's speed-limit zone: in GENERAL_POSITIONING, while
-  // an occupied cell lies within +-side_limit_half_angle_rad of the heading and nearer than
-  // side_limit_range_m (from the robot's centre), the forward speed is at most
-  // side_limit_speed_mps. Why: the two robot-caused contacts of sessions 19-20's 200-target roams
-  // (hall seed 1 at 12400.6 s; apartment seed 2 at 12241.8 s) were the robot driving at
-  // 0.36-0.40 m/s past a person standing 0.66-0.77 m away, 49-56 deg off the heading, outside
-  // the near sector, who then stepped into its side: at full speed the robot closed as much of
-  // the gap as the person did. Nothing is in the robot's way there, so it only drives slower,
-  // never stops (a door's jambs pass inside this zone). <= 0 speed: off, the default and the
-  // roam mission's: at 0.25 m/s (session 21, 200-target roams, seed 1) the hall and the office
-  // reached 200/200 with no robot-caused contact (the hall had one without it), but the
-  // apartment missed 3 of its first 141 targets over seeds 1 and 2 (lost among walkers between
-  // the bedrooms and the hall, as before), against 400/400 without it: not shown to help.
+  // Beside the robot, as a collision monitor's speed-limit zone for people: in
+  // GENERAL_POSITIONING, while a *moving* cell (obstacle::GridParams::moving_window_s: occupied
+  // where the floor was seen a moment before) lies within +-side_limit_half_angle_rad of the
+  // heading and nearer than side_limit_range_m (from the robot's centre), the forward speed is
+  // at most side_limit_speed_mps. Why: the robot-caused contacts of the 200-target roams
+  // (sessions 19-23: 5 in 1200 targets) were all in general positioning at 0.12-0.40 m/s, with a
+  // person 45-74 deg off the heading, outside the near sector, who stepped into the robot's side.
+  // Session 21 tried the limit on every occupied cell: door jambs and walls beside the path
+  // slowed the robot too, and the apartment lost 3 of 141 targets. On moving cells only it does
+  // not act without people (apartment, 6 targets, no people: the same run as with it off) and
+  // held the robot 0.8 % of the time with four walkers (seed 3, 16 targets, session 24). Nothing
+  // is in the robot's way there, so it only drives slower, never stops. <= 0 speed: off.
   double side_limit_half_angle_rad = 1.57;
   double side_limit_range_m = 0.9;
-  double side_limit_speed_mps = 0;
+  double side_limit_speed_mps = 0.2;
 
   // Teleoperation.
   double drive_max_duration_s = 30.0;

@@ -1015,11 +1015,14 @@ Twist Stepper::ConstrainByGrid(Twist t) {
   t.v_mps *= scale;
   if (p_.side_limit_speed_mps > 0 && s().phase == Phase::kGeneralPositioning &&
       t.v_mps > p_.side_limit_speed_mps) {
-    // Speed limit beside the robot (Params::side_limit_*): a person standing there may step in.
-    const double side =
-        obstacle::NearestInSector(g, in_.odom.pose, -p_.side_limit_half_angle_rad,
-                                  p_.side_limit_half_angle_rad, p_.side_limit_range_m);
-    if (side < p_.side_limit_range_m) t.v_mps = p_.side_limit_speed_mps;
+    // Speed limit beside the robot (Params::side_limit_*): someone walking there may step in.
+    const double side = obstacle::NearestInSector(
+        g, in_.odom.pose, -p_.side_limit_half_angle_rad, p_.side_limit_half_angle_rad,
+        p_.side_limit_range_m, obstacle::CellKind::kMoving);
+    if (side < p_.side_limit_range_m) {
+      t.v_mps = p_.side_limit_speed_mps;
+      out_.side_limited = true;
+    }
   }
   return t;
 }

@@ -34,6 +34,7 @@ struct StepOutput {
   State state;
   WheelCommand wheels;        // to the motor driver (already limited; zero whenever held)
   double pan_target_rad = 0;  // stereo head pan target, from the commanded motion
+  bool side_limited = false;  // the forward speed was capped by Params::side_limit_* this cycle
   Effects effects;
 };
 

@@ -88,7 +88,7 @@ homing_weak_view_odometry_m = 0.2
 homing_plateau_after_s = 15
 homing_plateau_frames = 12
 homing_plateau_max_reference_matches = 0
-side_limit_speed_mps = 0.2
+side_limit_speed_mps = 0.3
 )",
                        "t.toml", "/tmp");
   ASSERT_TRUE(c.ok()) << c.status().message();
@@ -107,7 +107,7 @@ side_limit_speed_mps = 0.2
   EXPECT_DOUBLE_EQ(c->nav.homing_plateau_after_s, 15.0);
   EXPECT_EQ(c->nav.homing_plateau_frames, 12);
   EXPECT_EQ(c->nav.homing_plateau_max_reference_matches, 0);  // 0: at any node
-  EXPECT_DOUBLE_EQ(c->nav.side_limit_speed_mps, 0.2);
+  EXPECT_DOUBLE_EQ(c->nav.side_limit_speed_mps, 0.3);
 }
 
 struct BadCase {

@@ -12,6 +12,7 @@ omninav_add_test(test_obstacle_grid LABELS unit
   LIBS omninav_obstacle_grid)
 omninav_add_test(test_stereo_obstacles LABELS unit
   SOURCES obstacle/stereo_obstacles_test.cpp obstacle/aloe_test.cpp obstacle/local_grid_test.cpp
+    obstacle/moving_cells_test.cpp
   LIBS omninav_obstacle_stereo)
 omninav_add_test(test_obstacle_sim_stereo LABELS unit
   SOURCES obstacle/sim_stereo_test.cpp

@@ -177,7 +177,11 @@ class Harness {
     for (int iy = 20; iy < 60; ++iy) g.set(ix, iy, true);
     g.occupied_count = 40;
   }
-  void ClearGrid() { in.obstacles.bits.fill(0), in.obstacles.occupied_count = 0; }
+  void ClearGrid() {
+    in.obstacles.bits.fill(0);
+    in.obstacles.moving_bits.fill(0);
+    in.obstacles.occupied_count = 0;
+  }
   void ToObstacleAvoidance() {
     ToGeneralPositioning();
     PutWallAhead(0.6);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "nav/statemachine/motion_laws.h"
 #include "tests/nav/statemachine/harness.h"
@@ -243,18 +244,20 @@ TEST(PhasesTest, ObstacleAheadSlowsThenAvoids) {
 // Someone standing just beside the corridor, 0.6 m away at 38 deg: the corridor is clear, but
 // the near field (Params::near_sector_half_angle_rad) slows the robot; closer than
 // near_stop_range_m it stops. With the near field off the robot drives on at full speed.
-// Farther round, beside the robot (Params::side_limit_*), it drives on at the side limit's speed
-// only, and beyond side_limit_range_m at full speed again.
+// Farther round, beside the robot (Params::side_limit_*), someone the grid saw come there (moving
+// cells) holds it to the side limit's speed, and beyond side_limit_range_m it drives at full
+// speed again; a static thing there (a door jamb, a wall) does not slow it.
 TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
-  auto put_person = [](Harness& h, double range_m, double bearing_rad) {
+  auto put_person = [](Harness& h, double range_m, double bearing_rad, bool moving = true) {
     auto& g = h.in.obstacles;
     g.origin_x_m = -2.0f;
     g.origin_y_m = -2.0f;
     const int cx = static_cast<int>((range_m * std::cos(bearing_rad) - g.origin_x_m) / g.cell_m);
     const int cy = static_cast<int>((range_m * std::sin(bearing_rad) - g.origin_y_m) / g.cell_m);
-    g.set(cx, cy, true);
-    g.set(cx + 1, cy, true);
-    g.set(cx, cy + 1, true);
+    for (const auto& [ix, iy] : {std::pair{cx, cy}, {cx + 1, cy}, {cx, cy + 1}}) {
+      g.set(ix, iy, true);
+      g.set_moving(ix, iy, moving);
+    }
     g.occupied_count = 3;
   };
   Harness off;
@@ -268,7 +271,7 @@ TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
   ASSERT_GT(free_v, 0.2);
 
   Harness h;
-  h.p.side_limit_speed_mps = 0.25;  // off by default (Params)
+  h.p.side_limit_speed_mps = 0.2;
   h.ToGeneralPositioning();
   h.Steps(40);
   EXPECT_NEAR(h.out.wheels.v_mps, free_v, 1e-9);  // nothing there: the same speed
@@ -290,6 +293,10 @@ TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
   h.Steps(40);
   EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
   EXPECT_NEAR(h.out.wheels.v_mps, h.p.side_limit_speed_mps, 1e-9);
+  h.ClearGrid();
+  put_person(h, 0.6, 1.1, /*moving=*/false);  // a jamb there, occupied from the first look
+  h.Steps(40);
+  EXPECT_NEAR(h.out.wheels.v_mps, free_v, 0.02);
   h.ClearGrid();
   put_person(h, 1.0, 1.1);  // farther than side_limit_range_m: full speed again
   h.Steps(40);
