@@ -99,6 +99,36 @@ TEST(MovingCellsTest, FloorSeenLongerAgoThanTheWindowDoesNotMakeItMoving) {
   EXPECT_EQ(panel.moving, 0);
 }
 
+// Odometry wanders by a centimetre and a few tenths of a degree, so a static face lands a cell
+// nearer or farther now and then, and a ray that passed the face's cell in one frame hits it in
+// the next. The face must stay static: floor counts as seen for moving cells only where every ray
+// within a cell's width of it was clear a cell beyond (LocalGrid). Without that rule 4 cells of
+// this scene become moving.
+TEST(MovingCellsTest, AWallSeenFromAJitteringOdometryPoseIsStatic) {
+  StereoObstacleMapper mapper(TestCalibration(), TestMount(), StereoObstacleParams{});
+  const std::vector<testing::Rect> scene = {
+      Floor(), testing::WallY(-0.5, 0.3, 3.0, 1.0),
+      testing::Rect{0, kCupboardX, {0, 0.1, 0}, {0, 0.9, 0.9}}};
+  for (int i = 0; i < 16; ++i) {
+    const HeadAngles head{i % 2 ? -0.6 : 0.3, kTilt};
+    const auto seen = Render(scene, TestCalibration(), TestMount(), head);
+    // The robot stands still; its odometry wanders by up to 1 cm and 0.23 degrees.
+    const Pose2 odom{0.01 * std::sin(1.7 * i), 0.01 * std::cos(2.3 * i), 0.004 * std::sin(3.1 * i)};
+    ASSERT_TRUE(
+        mapper.ProcessDisparity(seen.disparity_px, head, odom, FromSeconds(1.0 + 0.25 * i)).ok());
+  }
+  const ObstacleSnapshot g = mapper.Snapshot();
+  int occupied = 0, moving = 0;
+  for (int iy = 0; iy < kSnapshotCells; ++iy) {
+    for (int ix = 0; ix < kSnapshotCells; ++ix) {
+      occupied += g.occupied(ix, iy);
+      moving += g.moving(ix, iy);
+    }
+  }
+  EXPECT_GE(occupied, 20);
+  EXPECT_EQ(moving, 0);
+}
+
 TEST(MovingCellsTest, AZeroWindowMarksNothing) {
   StereoObstacleParams params;
   params.grid.moving_window_s = 0;
