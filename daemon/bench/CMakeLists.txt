@@ -43,6 +43,7 @@ add_executable(omninav-bench
   bench_capture.cpp
   bench_can.cpp
   micro_can.cpp
+  micro_obstacle.cpp
 )
 target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchmark nlohmann_json::nlohmann_json)
 omninav_target_defaults(omninav-bench)
