@@ -152,7 +152,7 @@ void LocalGrid::Integrate(const Point3* points, size_t count, const Pose2& robot
   // angle, or at a jamb's end, is passed by some rays but not all: the wall is met short of it
   // a little to one side. Without this the roam's door jambs and box edges became "moving"
   // when the robot saw them from a new angle (apartment, no people, session 24).
-  auto OpenAround = [&](int b, double range) {
+  auto open_around = [&](int b, double range) {
     const int k =
         std::max(1, static_cast<int>(std::ceil(std::atan2(params_.cell_m, range) / bin_width)));
     if (b - k < 0 || b + k >= kViewBins) return false;
@@ -180,7 +180,7 @@ void LocalGrid::Integrate(const Point3* points, size_t count, const Pose2& robot
         // Seen through: something farther was visible in this direction, nothing nearer blocked.
         if (b >= 0 && b < kViewBins && range + params_.cell_m < clear_to(b)) {
           evidence_[i] *= miss;
-          if (range <= params_.moving_free_range_m && OpenAround(b, range)) free_age_s_[i] = 0.0f;
+          if (range <= params_.moving_free_range_m && open_around(b, range)) free_age_s_[i] = 0.0f;
         }
       }
       if (evidence_[i] < occupied) moving_[i] = 0;

@@ -43,8 +43,9 @@ struct GridParams {
   double decay_time_constant_s = 4.0;
   double miss_factor = 0.25;         // a cell seen through in a frame keeps this share
   double recentre_distance_m = 0.4;  // recentre when the robot is this far from the centre
-  // Moving cells (above). The range bound keeps far stereo noise (a wall's depth jitters by
-  // centimetres at 3 m) from marking static cells; <= 0 window: no cell is ever moving.
+  // Moving cells (above). The range bound keeps far floor, where stereo depth is coarse (its
+  // error grows with the square of the range), out of the test; <= 0 window: no cell is ever
+  // moving.
   double moving_window_s = 2.0;
   double moving_free_range_m = 2.5;
   Status Validate() const;

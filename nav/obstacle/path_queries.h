@@ -23,11 +23,12 @@ struct Twist {
   double w_radps = 0;
 };
 
-// Occupied cells whose centres lie within radius_m of (cx_m, cy_m) (odometry frame), counting
-// stops at stop_at (1: "is anything there"). Only the disc's bounding cells are visited.
-// Which cells count: all occupied ones, or only the moving ones (ObstacleSnapshot::moving).
+// Which cells a query counts: all occupied ones, or only the moving ones
+// (ObstacleSnapshot::moving).
 enum class CellKind { kOccupied, kMoving };
 
+// Occupied cells whose centres lie within radius_m of (cx_m, cy_m) (odometry frame), counting
+// stops at stop_at (1: "is anything there"). Only the disc's bounding cells are visited.
 int OccupiedCellsInDisc(const ObstacleSnapshot& grid, double cx_m, double cy_m, double radius_m,
                         int stop_at = std::numeric_limits<int>::max(),
                         CellKind kind = CellKind::kOccupied);
