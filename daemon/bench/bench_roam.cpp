@@ -1,6 +1,6 @@
 // `omninav-bench roam --world FILE [--targets N] [--people N] [--lighting day|night|cycle]
 //  [--seed S] [--nodes N] [--light-period S] [--stereo-fps F] [--plateau-after S]
-//  [--side-limit MPS]
+//  [--side-limit MPS] [--side-limit-hold S]
 //  [--json FILE] [--out DIR]
 //  [--db FILE] [--quiet] [--verbose] [--trace-homing] [--trace-motion FROM,TO]`
 //
@@ -41,11 +41,11 @@ double Percentile(std::vector<double> v, double q) {
 }
 
 int RunRoam(const std::vector<std::string>& argv) {
-  auto args =
-      Args::Parse(argv,
-                  {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out", "db",
-                   "light-period", "stereo-fps", "trace-motion", "plateau-after", "side-limit"},
-                  {"quiet", "verbose", "trace-homing"});
+  auto args = Args::Parse(argv,
+                          {"world", "targets", "people", "lighting", "seed", "json", "nodes", "out",
+                           "db", "light-period", "stereo-fps", "trace-motion", "plateau-after",
+                           "side-limit", "side-limit-hold"},
+                          {"quiet", "verbose", "trace-homing"});
   if (!args.ok()) {
     std::fprintf(stderr, "roam: %s\n", args.status().message().c_str());
     return 2;
@@ -55,7 +55,7 @@ int RunRoam(const std::vector<std::string>& argv) {
                  "usage: omninav-bench roam --world FILE [--targets N] [--people N] "
                  "[--lighting day|night|cycle] [--seed S] [--nodes N] [--light-period S] "
                  "[--stereo-fps F] [--trace-motion FROM,TO] [--plateau-after S] [--side-limit MPS] "
-                 "[--json FILE] [--out DIR] "
+                 "[--side-limit-hold S] [--json FILE] [--out DIR] "
                  "[--db FILE] [--quiet] [--verbose] [--trace-homing]\n");
     return 2;
   }
@@ -101,9 +101,11 @@ int RunRoam(const std::vector<std::string>& argv) {
     *out = *v;
     return true;
   };
-  // sm::Params::homing_plateau_after_s (0: off; default 20) and side_limit_speed_mps (0: off).
+  // sm::Params::homing_plateau_after_s (0: off; default 20), side_limit_speed_mps (0: off) and
+  // side_limit_hold_s.
   if (!non_negative("plateau-after", "seconds", &mo.plateau_after_s) ||
-      !non_negative("side-limit", "m/s", &mo.side_limit_speed_mps))
+      !non_negative("side-limit", "m/s", &mo.side_limit_speed_mps) ||
+      !non_negative("side-limit-hold", "seconds", &mo.side_limit_hold_s))
     return 2;
   mo.targets = static_cast<int>(*targets);
   mo.seed = static_cast<uint64_t>(*seed);

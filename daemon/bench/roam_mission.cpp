@@ -108,6 +108,7 @@ RoamMission::RoamMission(std::unique_ptr<RoamRobot> robot, const MissionOptions&
     : robot_(std::move(robot)), opt_(options), params_(MissionParams()) {
   params_.homing_plateau_after_s = options.plateau_after_s;
   params_.side_limit_speed_mps = options.side_limit_speed_mps;
+  params_.side_limit_hold_s = options.side_limit_hold_s;
   rng_state_ = options.seed * 0x2545F4914F6CDD1Dull + 17;
 }
 

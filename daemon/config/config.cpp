@@ -371,6 +371,7 @@ void ReadNav(TableReader& r, NavConfig& c, std::vector<std::string>* errors) {
   r.Integer("homing_plateau_max_reference_matches", &c.homing_plateau_max_reference_matches, 0,
             100000);
   r.Real("side_limit_speed_mps", &c.side_limit_speed_mps, 0.0, 10.0);
+  r.Real("side_limit_hold_s", &c.side_limit_hold_s, 0.0, 600.0);
   r.Real("k_alpha", &c.k_alpha, -100.0, 0.0);
   r.Real("gain_alpha", &c.gain_alpha, 0.0, 100.0, true);
   r.Real("min_waypoint_score", &c.min_waypoint_score, 0.0, 100.0);

@@ -146,6 +146,9 @@ struct NavConfig {
   // GENERAL_POSITIONING's speed limit while someone the stereo grid saw come there (a moving
   // cell) is beside the robot (0: off; sm::Params::side_limit_speed_mps says why).
   double side_limit_speed_mps = 0.2;
+  // ... held on this long after someone moving was last within 0.9 m (0: only while the grid
+  // holds them; sm::Params::side_limit_hold_s says why).
+  double side_limit_hold_s = 6.0;
   double k_alpha = -2.0;            // Eq. 4: v = exp(k_alpha * alpha^2) |v|, k_alpha < 0
   double gain_alpha = 1.2;          // Eq. 4: omega = K_alpha * alpha
   double min_waypoint_score = 0.5;  // entropy score below which a node is a poor waypoint

@@ -131,6 +131,7 @@ sm::Params ParamsFromConfig(const Config& c) {
   p.homing_plateau_frames = n.homing_plateau_frames;
   p.homing_plateau_max_reference_matches = n.homing_plateau_max_reference_matches;
   p.side_limit_speed_mps = n.side_limit_speed_mps;
+  p.side_limit_hold_s = n.side_limit_hold_s;
   p.homing_fail_timeout_s = n.homing_fail_s;
   p.homing_speed_gain = n.homing_speed_gain;
   p.homing_max_speed_mps = n.homing_max_speed_mps;

@@ -128,6 +128,7 @@ Status Params::Validate() const {
   OMNI_REQUIRE(NonNegative(side_limit_range_m) && side_limit_range_m <= obstacle_lookahead_m,
                "side_limit_range_m");
   OMNI_REQUIRE(std::isfinite(side_limit_speed_mps), "side_limit_speed_mps");
+  OMNI_REQUIRE(NonNegative(side_limit_hold_s), "side_limit_hold_s");
   OMNI_REQUIRE(NonNegative(look_sides_rad) && look_sides_rad <= pan_max_rad, "look_sides_rad");
   OMNI_REQUIRE(NonNegative(look_sides_max_age_s), "look_sides_max_age_s");
   OMNI_REQUIRE(Positive(drive_max_duration_s), "drive_max_duration_s");

@@ -317,6 +317,14 @@ struct Params {
   double side_limit_half_angle_rad = 1.57;
   double side_limit_range_m = 0.9;
   double side_limit_speed_mps = 0.2;
+  // ... and the limit stays on for side_limit_hold_s after a moving cell was last within
+  // side_limit_range_m anywhere round the robot (the newest grid frame that held one). Why: the
+  // grid forgets what leaves the head's view within seconds, and someone who was beside the robot
+  // a moment ago may be there still, unseen. The one robot-caused contact with a person in session
+  // 24's 800 targets (apartment seed 1, t = 9201.8 s): a walker 0.5 m away at 65 deg, in the grid
+  // with 8 moving cells, while the robot aligned; 6 s later, contour following having handed back,
+  // the robot drove at 0.39 m/s into them at 59 deg, with none of their cells left. 0: off.
+  double side_limit_hold_s = 6.0;
 
   // Teleoperation.
   double drive_max_duration_s = 30.0;

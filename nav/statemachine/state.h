@@ -121,6 +121,8 @@ struct State {
   double avoid_entry_offset_m = 0;  // ... distance off the approach line when the round began
   int last_avoid_side = 0;
   Timestamp last_avoid_end{0};
+  // The newest grid frame with a moving cell within Params::side_limit_range_m of the robot.
+  Timestamp moving_near{0};
   double blocked_wait_s = 0;  // GENERAL_POSITIONING: stood this long before what blocks the edge
   // GENERAL_POSITIONING: blocked as far off the approach's line as a round may lead, so heading
   // back to the line (Stepper::ReturnToLeash) until within Params::contour_leash_m of it.

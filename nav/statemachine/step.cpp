@@ -347,6 +347,12 @@ StepOutput Stepper::Run() {
     s().odom_since_node_m += std::fabs(in_.odom.v_mps) * dt_;
   }
   grid_fresh_ = Fresh(in_.obstacles.valid, in_.obstacles.stamp, now_, p_.obstacle_timeout_s);
+  if (grid_fresh_ && p_.side_limit_speed_mps > 0 && p_.side_limit_hold_s > 0 &&
+      obstacle::NearestInSector(in_.obstacles, in_.odom.pose, -M_PI, M_PI, p_.side_limit_range_m,
+                                obstacle::CellKind::kMoving) < p_.side_limit_range_m) {
+    // Every cycle, whatever the phase: someone came up while the robot aligned or homed.
+    s().moving_near = in_.obstacles.stamp;
+  }
   const bool motor_fresh = Fresh(in_.motor.valid, in_.motor.stamp, now_, p_.motor_timeout_s);
   motor_ok_ = motor_fresh && in_.motor.operational && !in_.motor.fault;
   motor_hold_ = !motor_fresh             ? Reason::kMotorStatusStale
@@ -1019,7 +1025,9 @@ Twist Stepper::ConstrainByGrid(Twist t) {
     const double side = obstacle::NearestInSector(
         g, in_.odom.pose, -p_.side_limit_half_angle_rad, p_.side_limit_half_angle_rad,
         p_.side_limit_range_m, obstacle::CellKind::kMoving);
-    if (side < p_.side_limit_range_m) {
+    const bool recent =
+        s().moving_near.count() != 0 && ToSeconds(now_ - s().moving_near) <= p_.side_limit_hold_s;
+    if (side < p_.side_limit_range_m || recent) {
       t.v_mps = p_.side_limit_speed_mps;
       out_.side_limited = true;
     }

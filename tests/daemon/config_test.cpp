@@ -89,6 +89,7 @@ homing_plateau_after_s = 15
 homing_plateau_frames = 12
 homing_plateau_max_reference_matches = 0
 side_limit_speed_mps = 0.3
+side_limit_hold_s = 2.5
 )",
                        "t.toml", "/tmp");
   ASSERT_TRUE(c.ok()) << c.status().message();
@@ -108,6 +109,7 @@ side_limit_speed_mps = 0.3
   EXPECT_EQ(c->nav.homing_plateau_frames, 12);
   EXPECT_EQ(c->nav.homing_plateau_max_reference_matches, 0);  // 0: at any node
   EXPECT_DOUBLE_EQ(c->nav.side_limit_speed_mps, 0.3);
+  EXPECT_DOUBLE_EQ(c->nav.side_limit_hold_s, 2.5);
 }
 
 struct BadCase {

@@ -247,35 +247,39 @@ TEST(PhasesTest, ObstacleAheadSlowsThenAvoids) {
 // Farther round, beside the robot (Params::side_limit_*), someone the grid saw come there (moving
 // cells) holds it to the side limit's speed, and beyond side_limit_range_m it drives at full
 // speed again; a static thing there (a door jamb, a wall) does not slow it.
+// Three occupied cells `range_m` from the robot (at the odometry origin) at `bearing_rad`,
+// marked moving (someone the grid saw come there) unless told otherwise.
+void PutPerson(Harness& h, double range_m, double bearing_rad, bool moving = true) {
+  auto& g = h.in.obstacles;
+  g.origin_x_m = -2.0f;
+  g.origin_y_m = -2.0f;
+  const int cx = static_cast<int>((range_m * std::cos(bearing_rad) - g.origin_x_m) / g.cell_m);
+  const int cy = static_cast<int>((range_m * std::sin(bearing_rad) - g.origin_y_m) / g.cell_m);
+  for (const auto& [ix, iy] : {std::pair{cx, cy}, {cx + 1, cy}, {cx, cy + 1}}) {
+    g.set(ix, iy, true);
+    g.set_moving(ix, iy, moving);
+  }
+  g.occupied_count = 3;
+}
+
 TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
-  auto put_person = [](Harness& h, double range_m, double bearing_rad, bool moving = true) {
-    auto& g = h.in.obstacles;
-    g.origin_x_m = -2.0f;
-    g.origin_y_m = -2.0f;
-    const int cx = static_cast<int>((range_m * std::cos(bearing_rad) - g.origin_x_m) / g.cell_m);
-    const int cy = static_cast<int>((range_m * std::sin(bearing_rad) - g.origin_y_m) / g.cell_m);
-    for (const auto& [ix, iy] : {std::pair{cx, cy}, {cx + 1, cy}, {cx, cy + 1}}) {
-      g.set(ix, iy, true);
-      g.set_moving(ix, iy, moving);
-    }
-    g.occupied_count = 3;
-  };
   Harness off;
   off.p.near_sector_half_angle_rad = 0;
   off.p.side_limit_speed_mps = 0;
   off.ToGeneralPositioning();
   off.Steps(40);
-  put_person(off, 0.6, 0.66);
+  PutPerson(off, 0.6, 0.66);
   off.Steps(5);
   const double free_v = off.out.wheels.v_mps;
   ASSERT_GT(free_v, 0.2);
 
   Harness h;
   h.p.side_limit_speed_mps = 0.2;
+  h.p.side_limit_hold_s = 0;  // the hold after they leave the grid has its own test (below)
   h.ToGeneralPositioning();
   h.Steps(40);
   EXPECT_NEAR(h.out.wheels.v_mps, free_v, 1e-9);  // nothing there: the same speed
-  put_person(h, 0.6, 0.66);
+  PutPerson(h, 0.6, 0.66);
   h.Steps(5);
   EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
   EXPECT_GT(h.out.wheels.v_mps, 0);
@@ -283,24 +287,68 @@ TEST(PhasesTest, SomeoneJustBesideTheCorridorSlowsTheRobot) {
   h.ClearGrid();
   // Closer than near_stop_range_m: stopped. (Within +-40 deg that is inside the corridor too, so on
   // this straight path the corridor's law would stop it as well; see Params.)
-  put_person(h, 0.42, 0.66);
+  PutPerson(h, 0.42, 0.66);
   h.Steps(5);
   EXPECT_EQ(h.out.wheels.v_mps, 0);
   EXPECT_EQ(h.s.hold, Reason::kObstacleBlocked);
   h.ClearGrid();
   ASSERT_LT(h.p.side_limit_speed_mps, free_v - 0.05);
-  put_person(h, 0.6, 1.1);  // beside the robot, outside the sector: the side's speed limit
+  PutPerson(h, 0.6, 1.1);  // beside the robot, outside the sector: the side's speed limit
   h.Steps(40);
   EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
   EXPECT_NEAR(h.out.wheels.v_mps, h.p.side_limit_speed_mps, 1e-9);
   h.ClearGrid();
-  put_person(h, 0.6, 1.1, /*moving=*/false);  // a jamb there, occupied from the first look
+  PutPerson(h, 0.6, 1.1, /*moving=*/false);  // a jamb there, occupied from the first look
   h.Steps(40);
   EXPECT_NEAR(h.out.wheels.v_mps, free_v, 0.02);
   h.ClearGrid();
-  put_person(h, 1.0, 1.1);  // farther than side_limit_range_m: full speed again
+  PutPerson(h, 1.0, 1.1);  // farther than side_limit_range_m: full speed again
   h.Steps(40);
   EXPECT_NEAR(h.out.wheels.v_mps, free_v, 0.02);
+}
+
+// Someone moving who was within side_limit_range_m anywhere round the robot, here behind its
+// side where the limit's sector does not reach, holds the side limit on for side_limit_hold_s
+// after the grid has forgotten them (Params::side_limit_hold_s): they may be beside it still,
+// unseen. Then the robot drives at full speed again; with no hold, at once.
+TEST(PhasesTest, SomeoneSeenBesideTheRobotHoldsTheSideLimitAfterTheGridForgetsThem) {
+  Harness h;
+  h.p.side_limit_speed_mps = 0.2;
+  h.p.side_limit_hold_s = 3.0;
+  h.ToGeneralPositioning();
+  h.Steps(40);
+  const double free_v = h.out.wheels.v_mps;
+  ASSERT_GT(free_v, h.p.side_limit_speed_mps + 0.05);
+  ASSERT_GT(2.2, h.p.side_limit_half_angle_rad);
+  PutPerson(h, 0.6, 2.2);
+  h.Steps(5);
+  EXPECT_NEAR(h.out.wheels.v_mps, h.p.side_limit_speed_mps, 1e-9);
+  h.ClearGrid();
+  h.Steps(static_cast<int>((h.p.side_limit_hold_s - 0.3) / Harness::kDt));
+  EXPECT_EQ(h.s.phase, Phase::kGeneralPositioning);
+  EXPECT_NEAR(h.out.wheels.v_mps, h.p.side_limit_speed_mps, 1e-9);
+  EXPECT_TRUE(h.out.side_limited);
+  h.Steps(static_cast<int>(1.0 / Harness::kDt));
+  EXPECT_GT(h.out.wheels.v_mps, h.p.side_limit_speed_mps + 0.05);
+  EXPECT_FALSE(h.out.side_limited);
+
+  // Static cells there (a wall behind the robot's side) do not start the hold.
+  h.ClearGrid();
+  PutPerson(h, 0.6, 2.2, /*moving=*/false);
+  h.Steps(5);
+  EXPECT_GT(h.out.wheels.v_mps, h.p.side_limit_speed_mps + 0.05);
+
+  Harness none;
+  none.p.side_limit_speed_mps = 0.2;
+  none.p.side_limit_hold_s = 0;
+  none.ToGeneralPositioning();
+  none.Steps(40);
+  PutPerson(none, 0.6, 1.1);  // inside the sector: limited while the grid holds them
+  none.Steps(5);
+  EXPECT_NEAR(none.out.wheels.v_mps, none.p.side_limit_speed_mps, 1e-9);
+  none.ClearGrid();
+  none.Steps(5);
+  EXPECT_GT(none.out.wheels.v_mps, none.p.side_limit_speed_mps + 0.05);
 }
 
 // Someone who crosses the edge while the robot waits: it drives on along the edge, no detour.
