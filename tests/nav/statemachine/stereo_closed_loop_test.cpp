@@ -151,10 +151,11 @@ void GoRound(const std::string& world_text, Pose2 start, Pose2 goal, bool box_on
       nearest = what;
     }
     if (step % 50 == 0) {
-      char line[160];
-      std::snprintf(line, sizeof line, "%6.1f s (%5.2f, %5.2f, %6.1f deg) %-20s v %5.2f w %5.2f\n",
-                    step * dt, truth.x_m, truth.y_m, truth.theta_rad * 180 / M_PI,
-                    PhaseName(h.s.phase), v, w);
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "%6.1f s (%5.2f, %5.2f, %6.1f deg) %-20s v %5.2f w %5.2f hold %s\n", step * dt,
+                    truth.x_m, truth.y_m, truth.theta_rad * 180 / M_PI, PhaseName(h.s.phase), v, w,
+                    ReasonName(h.s.hold));
       trace += line;
     }
   }
