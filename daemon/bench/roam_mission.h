@@ -41,7 +41,7 @@ struct MissionOptions {
   double light_period_s = 60.0;  // kCycle: day and night swap this often (sim time)
   double plateau_after_s = 20;   // sm::Params::homing_plateau_after_s (0: off, see MissionParams)
   double side_limit_speed_mps = sm::Params{}.side_limit_speed_mps;  // 0: off (Params)
-  double side_limit_hold_s = sm::Params{}.side_limit_hold_s;
+  double side_limit_hold_s = sm::Params{}.side_limit_hold_s;        // 0: no hold (Params)
   double target_timeout_s = 240.0;
   double dedupe_radius_m = 0.3;
   double reach_tolerance_m = 0.10;  // "reached": true pose this close to the taught pose
