@@ -1022,12 +1022,13 @@ Twist Stepper::ConstrainByGrid(Twist t) {
   if (p_.side_limit_speed_mps > 0 && s().phase == Phase::kGeneralPositioning &&
       t.v_mps > p_.side_limit_speed_mps) {
     // Speed limit beside the robot (Params::side_limit_*): someone walking there may step in.
-    const double side = obstacle::NearestInSector(
-        g, in_.odom.pose, -p_.side_limit_half_angle_rad, p_.side_limit_half_angle_rad,
-        p_.side_limit_range_m, obstacle::CellKind::kMoving);
+    // The hold is asked first: while it runs, Run()'s all-round query has already seen anyone in
+    // the sector, so the sector need not be searched again.
     const bool recent =
         s().moving_near.count() != 0 && ToSeconds(now_ - s().moving_near) <= p_.side_limit_hold_s;
-    if (side < p_.side_limit_range_m || recent) {
+    if (recent || obstacle::NearestInSector(g, in_.odom.pose, -p_.side_limit_half_angle_rad,
+                                            p_.side_limit_half_angle_rad, p_.side_limit_range_m,
+                                            obstacle::CellKind::kMoving) < p_.side_limit_range_m) {
       t.v_mps = p_.side_limit_speed_mps;
       out_.side_limited = true;
     }
