@@ -28,6 +28,12 @@ if(OMNINAV_SANITIZE)
   set_source_files_properties(homing_grid.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
 
+# The vision flags shared by `bench homing` and `bench pipeline` (tests/daemon/vision_flags_test).
+add_library(omninav_vision_flags vision_flags.cpp)
+target_include_directories(omninav_vision_flags PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omninav_vision_flags PUBLIC omninav_bench_args omninav_homing omninav_vision)
+omninav_target_defaults(omninav_vision_flags)
+
 add_executable(omninav-bench
   main.cpp
   bench_micro.cpp
@@ -35,7 +41,6 @@ add_executable(omninav-bench
   bench_homing.cpp
   homing_plots.cpp
   homing_fig6.cpp
-  vision_flags.cpp
   bench_pipeline.cpp
   bench_roam.cpp
   bench_faults.cpp
@@ -49,7 +54,8 @@ target_link_libraries(omninav-bench PRIVATE omninav_bench_args benchmark::benchm
 omninav_target_defaults(omninav-bench)
 install(TARGETS omninav-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(omninav-bench PRIVATE omninav_sim_world)
-target_link_libraries(omninav-bench PRIVATE omninav_homing omninav_vision omninav_homing_grid)
+target_link_libraries(omninav-bench PRIVATE omninav_homing omninav_vision omninav_homing_grid
+  omninav_vision_flags)
 # mission: teach-and-roam and the fault scenarios (bench_roam.cpp, bench_faults.cpp).
 target_link_libraries(omninav-bench PRIVATE omninav_roam)
 target_sources(omninav-bench PRIVATE bench_plot_run.cpp)

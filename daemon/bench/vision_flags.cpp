@@ -19,7 +19,9 @@ std::set<std::string> VisionValueFlags() {
           "octave-layers",
           "contrast",
           "band",
-          "max-features"};
+          "max-features",
+          "parallax",
+          "scale-octaves"};
 }
 
 namespace {
@@ -94,6 +96,16 @@ Status ApplyVisionFlags(const Args& args, VisualHomingOptions& o) {
   auto range = args.num("ibvs-range", o.ibvs.assumed_range_m);
   if (!range.ok()) return range.status();
   o.ibvs.assumed_range_m = *range;
+  auto parallax = args.num("parallax", DegFromRad(o.rejection.max_bearing_residual_rad));
+  if (!parallax.ok()) return parallax.status();
+  if (!(*parallax > 0 && *parallax <= 180))
+    return Status::Invalid("--parallax must be in (0, 180] deg");
+  o.rejection.max_bearing_residual_rad = RadFromDeg(*parallax);
+  auto octaves = args.num("scale-octaves", o.rejection.max_abs_log2_scale_ratio);
+  if (!octaves.ok()) return octaves.status();
+  if (!(*octaves > 0 && *octaves <= 10))
+    return Status::Invalid("--scale-octaves must be in (0, 10]");
+  o.rejection.max_abs_log2_scale_ratio = *octaves;
   return f.Validate();
 }
 
@@ -102,16 +114,18 @@ std::string DescribeVision(const VisualHomingOptions& o) {
   const char* norm = f.contrast == FeatureOptions::Contrast::kNone      ? "none"
                      : f.contrast == FeatureOptions::Contrast::kStretch ? "stretch"
                                                                         : "clahe";
-  char buf[400];
+  char buf[512];
   std::snprintf(
       buf, sizeof buf,
       "panorama %dx%d, band [%.2f, %.2f] rad, octave layers %d, contrast %.3f, max "
       "features %d, detection scale %.2f, normalize %s (clip %.1f, tile %d px), root-sift %s, lowe "
-      "%.2f, ibvs robust %d range %.1f m, elevation scale from %.2f rad",
+      "%.2f, ibvs robust %d range %.1f m, elevation scale from %.2f rad, parallax %.0f deg, "
+      "scale within %.1f octaves",
       o.panorama.width_px, o.panorama.height_px, f.band_min_elevation_rad, f.band_max_elevation_rad,
       f.octave_layers, f.contrast_threshold, f.max_features, f.detection_scale, norm,
       f.clahe_clip_limit, f.clahe_tile_px, f.root_sift ? "on" : "off", o.matching.lowe_ratio,
-      o.ibvs.robust_iterations, o.ibvs.assumed_range_m, o.ibvs.elevation_scale_min_rad);
+      o.ibvs.robust_iterations, o.ibvs.assumed_range_m, o.ibvs.elevation_scale_min_rad,
+      DegFromRad(o.rejection.max_bearing_residual_rad), o.rejection.max_abs_log2_scale_ratio);
   return buf;
 }
 

@@ -11,6 +11,8 @@
 //   --lowe R                         Lowe's ratio
 //   --ibvs-robust N --ibvs-range M   IBVS reweighting iterations, assumed landmark range
 //   --elevation-scale RAD            scale change from elevations beyond RAD (both methods)
+//   --parallax DEG --scale-octaves N outlier rejection: bearing window round the rotation, and
+//                                    the largest SIFT size change (octaves) a match may show
 // Unset flags keep the library defaults.
 //
 // Thread-safety: pure functions.

@@ -22,6 +22,8 @@ omninav_add_test(test_daemon_navigation LABELS sim SOURCES daemon_navigation_tes
 target_compile_definitions(test_daemon_navigation PRIVATE
   OMNINAV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OMNINAV_TEST_BUILD_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(test_daemon_navigation omninavd omninav)
+omninav_add_test(test_vision_flags LABELS unit SOURCES vision_flags_test.cpp
+  LIBS omninav_vision_flags)
 omninav_add_test(test_run_record LABELS unit SOURCES run_record_test.cpp
   LIBS omninav_roam nlohmann_json::nlohmann_json omninav_opencv_vision)
 # Robot mode's CAN thread (RobotDrive) against simulated drives on an in-process bus, real clock.
