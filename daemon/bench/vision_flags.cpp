@@ -96,11 +96,13 @@ Status ApplyVisionFlags(const Args& args, VisualHomingOptions& o) {
   auto range = args.num("ibvs-range", o.ibvs.assumed_range_m);
   if (!range.ok()) return range.status();
   o.ibvs.assumed_range_m = *range;
-  auto parallax = args.num("parallax", DegFromRad(o.rejection.max_bearing_residual_rad));
-  if (!parallax.ok()) return parallax.status();
-  if (!(*parallax > 0 && *parallax <= 180))
-    return Status::Invalid("--parallax must be in (0, 180] deg");
-  o.rejection.max_bearing_residual_rad = RadFromDeg(*parallax);
+  if (args.has("parallax")) {  // only when given: a degree round trip would perturb the default
+    auto parallax = args.num("parallax", 0.0);
+    if (!parallax.ok()) return parallax.status();
+    if (!(*parallax > 0 && *parallax <= 180))
+      return Status::Invalid("--parallax must be in (0, 180] deg");
+    o.rejection.max_bearing_residual_rad = RadFromDeg(*parallax);
+  }
   auto octaves = args.num("scale-octaves", o.rejection.max_abs_log2_scale_ratio);
   if (!octaves.ok()) return octaves.status();
   if (!(*octaves > 0 && *octaves <= 10))
