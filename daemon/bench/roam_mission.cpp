@@ -463,18 +463,29 @@ void RoamMission::TraceMotion() {
     people += b;
   }
   const double half = params_.corridor_half_width_m();
-  char line[512];
+  // What the side limit sees (Params::side_limit_*): the nearest moving cell all round and in
+  // its sector, and how long ago one was last within its range (the hold).
+  const double moving_all =
+      obstacle::NearestInSector(in_.obstacles, in_.odom.pose, -M_PI, M_PI,
+                                params_.obstacle_lookahead_m, obstacle::CellKind::kMoving);
+  const double moving_side = obstacle::NearestInSector(
+      in_.obstacles, in_.odom.pose, -params_.side_limit_half_angle_rad,
+      params_.side_limit_half_angle_rad, params_.obstacle_lookahead_m, obstacle::CellKind::kMoving);
+  const double near_age_s =
+      state_.moving_near.count() != 0 ? ToSeconds(robot_->now() - state_.moving_near) : -1;
+  char line[640];
   std::snprintf(
       line, sizeof line,
       "      motion %.2f s  %s  v %.3f w %.2f  hold %s  true (%.2f, %.2f, %.0f deg)  free along "
-      "the arc %.2f m  nearest ahead %.2f m%s",
+      "the arc %.2f m  nearest ahead %.2f m  side-limited %s moving all round %.2f m, beside "
+      "%.2f m, last near %.1f s ago%s",
       t, PhaseLabel(state_).c_str(), out_.wheels.v_mps, out_.wheels.w_radps,
       sm::ReasonName(state_.hold), tp.x_m, tp.y_m, tp.heading_rad * 180 / M_PI,
       obstacle::DistanceAlongArc(in_.obstacles, in_.odom.pose, out_.wheels.v_mps,
                                  out_.wheels.w_radps, half, params_.obstacle_lookahead_m),
       obstacle::NearestInSector(in_.obstacles, in_.odom.pose, -1.0, 1.0,
                                 params_.obstacle_lookahead_m),
-      people.c_str());
+      out_.side_limited ? "yes" : "no", moving_all, moving_side, near_age_s, people.c_str());
   log(line);
 }
 
